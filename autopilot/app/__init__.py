@@ -1,0 +1,1 @@
+"""Composition root of the autopilot process: command line, links, executive."""

@@ -1,0 +1,1 @@
+"""The vehicle side of the bench: 6-DOF plant, environment, sensors, HIL server, runner, tools."""

@@ -1,0 +1,19 @@
+"""`auv-hil`: run scenarios end to end, write reports, run benchmarks."""
+from __future__ import annotations
+
+import sys
+
+from hil_sim.cli_dispatch import dispatch
+
+COMMANDS = {
+    "run": ("hil_sim.commands.run", "run a reference scenario end to end and keep the run folder"),
+    "bench": ("hil_sim.commands.bench", "run a benchmark (plant, timing, hil) and print its figures"),
+}
+
+
+def main(argv=None) -> int:
+    return dispatch("auv-hil", __doc__, COMMANDS, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
