@@ -7,6 +7,7 @@ from hil_sim.cli_dispatch import dispatch
 
 COMMANDS = {
     "run": ("hil_sim.commands.run", "run a reference scenario end to end and keep the run folder"),
+    "design": ("hil_sim.commands.design", "design the sliding-mode gains for a vehicle at a cruise speed"),
     "bench": ("hil_sim.commands.bench", "run a benchmark (plant, timing, hil) and print its figures"),
 }
 

@@ -1,0 +1,158 @@
+"""The scorecard of a run, computed by the bench from the plant's TRUE state.
+
+Independent of the autopilot's own geometry and reports: waypoint capture, track errors and crab angles
+are recomputed here from the 100 Hz truth log with numpy. Only the chattering and saturation figures use
+the frame log (they are properties of the commands the autopilot sent).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+SETTLE_AFTER_S = 60.0
+REVERSAL_DEADBAND_RAD = math.radians(0.25)
+
+
+@dataclass(frozen=True)
+class LegFrame:
+    """Geometry of one leg for scoring: origin, unit direction, right normal, up normal, length."""
+
+    name: str
+    origin: np.ndarray
+    target: np.ndarray
+    direction: np.ndarray
+    right: np.ndarray
+    up: np.ndarray
+    length_m: float
+    course_rad: float
+    path_angle_rad: float
+
+
+def leg_frames(waypoints_ned, names) -> list[LegFrame]:
+    legs = []
+    for i in range(len(waypoints_ned) - 1):
+        a = np.asarray(waypoints_ned[i], dtype=float)
+        b = np.asarray(waypoints_ned[i + 1], dtype=float)
+        delta = b - a
+        horizontal = math.hypot(delta[0], delta[1])
+        course = math.atan2(delta[1], delta[0])
+        path_angle = math.atan2(-delta[2], horizontal)
+        length = float(np.linalg.norm(delta))
+        right = np.array([-math.sin(course), math.cos(course), 0.0])
+        up = -np.array([math.sin(path_angle) * math.cos(course), math.sin(path_angle) * math.sin(course),
+                        math.cos(path_angle)])
+        legs.append(LegFrame(names[i] + names[i + 1], a, b, delta / length, right, up, length, course, path_angle))
+    return legs
+
+
+def wrap_pi(x):
+    return (np.asarray(x) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def _percentile_dict(values_us) -> dict:
+    if len(values_us) == 0:
+        return {"p50": None, "p99": None, "max": None}
+    v = np.asarray(values_us, dtype=float)
+    return {"p50": float(np.percentile(v, 50)), "p99": float(np.percentile(v, 99)), "max": float(v.max())}
+
+
+def reversals_per_minute(commands_rad, duration_s: float) -> float:
+    """Direction changes of a commanded actuator between frames, ignoring moves below a small deadband."""
+    c = np.asarray(commands_rad, dtype=float)
+    if len(c) < 3 or duration_s <= 0:
+        return 0.0
+    steps = np.diff(c)
+    steps = steps[np.abs(steps) > REVERSAL_DEADBAND_RAD]
+    if len(steps) < 2:
+        return 0.0
+    flips = int(np.count_nonzero(np.signbit(steps[1:]) != np.signbit(steps[:-1])))
+    return flips * 60.0 / duration_s
+
+
+def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, capture_mode: str = "either") -> dict:
+    """Waypoints and per-leg errors from the truth log (dict of equal-length arrays, see truth_log)."""
+    t = truth["t_s"]
+    pos = np.column_stack([truth["north_m"], truth["east_m"], truth["depth_m"]])
+    heading = truth["heading_rad"]
+    pitch = truth["pitch_rad"]
+    legs = leg_frames(waypoints_ned, names)
+    waypoint_rows = [{"name": names[0], "reached": True, "t_s": 0.0, "miss_distance_m": None, "role": "start"}]
+    leg_rows = []
+    start_idx = 0
+    for leg in legs:
+        rel = pos[start_idx:] - leg.origin
+        along = rel @ leg.direction
+        dist_sq = np.sum((pos[start_idx:] - leg.target) ** 2, axis=1)
+        inside = dist_sq <= capture_radius_m**2
+        passed = along >= leg.length_m
+        hit = {"sphere": inside, "plane": passed, "either": inside | passed}[capture_mode]
+        hits = np.flatnonzero(hit)
+        reached = len(hits) > 0
+        end_idx = start_idx + (int(hits[0]) if reached else len(along) - 1)
+        seg = slice(start_idx, end_idx + 1)
+        rel_seg = pos[seg] - leg.origin
+        d1 = rel_seg @ leg.right
+        d2 = rel_seg @ leg.up
+        miss = float(np.sqrt(np.min(np.sum((pos[seg] - leg.target) ** 2, axis=1))))
+        settled = t[seg] >= t[start_idx] + SETTLE_AFTER_S
+        crab = np.degrees(wrap_pi(leg.course_rad - heading[seg]))
+        pitch_corr = np.degrees(leg.path_angle_rad - pitch[seg])
+
+        def rms(x):
+            return float(np.sqrt(np.mean(x**2))) if len(x) else None
+
+        def mean(x):
+            return float(np.mean(x)) if len(x) else None
+
+        leg_rows.append({
+            "name": leg.name,
+            "t_start_s": float(t[start_idx]),
+            "t_end_s": float(t[end_idx]),
+            "course_deg": math.degrees(leg.course_rad),
+            "path_angle_deg": math.degrees(leg.path_angle_rad),
+            "xtrack_rms_m": rms(d1),
+            "xtrack_max_abs_m": float(np.max(np.abs(d1))),
+            "vtrack_rms_m": rms(d2),
+            "vtrack_max_abs_m": float(np.max(np.abs(d2))),
+            "settled_xtrack_rms_m": rms(d1[settled]),
+            "settled_vtrack_rms_m": rms(d2[settled]),
+            "mean_heading_correction_deg": mean(crab[settled]),
+            "mean_pitch_correction_deg": mean(pitch_corr[settled]),
+        })
+        waypoint_rows.append({"name": leg.name[-1], "reached": bool(reached),
+                              "t_s": float(t[end_idx]) if reached else None, "miss_distance_m": miss})
+        if not reached:
+            break
+        start_idx = end_idx
+    for leg in legs[len(leg_rows):]:
+        waypoint_rows.append({"name": leg.name[-1], "reached": False, "t_s": None, "miss_distance_m": None})
+    return {
+        "all_reached": all(w["reached"] for w in waypoint_rows),
+        "waypoints": waypoint_rows,
+        "legs": leg_rows,
+    }
+
+
+def score_commands(frames: dict, rudder_max_rad: float, stern_max_rad: float, rpm_max: float) -> dict:
+    """Chattering and saturation from the frame log's commanded actuators."""
+    t = np.asarray(frames["t_s"], dtype=float)
+    duration = float(t[-1] - t[0]) if len(t) > 1 else 0.0
+    rudder = np.asarray(frames["rudder_cmd_rad"], dtype=float)
+    stern = np.asarray(frames["stern_cmd_rad"], dtype=float)
+    rpm = np.asarray(frames["rpm_cmd"], dtype=float)
+    tol = 1e-6
+    saturated = ((np.abs(rudder) >= rudder_max_rad - tol) | (np.abs(stern) >= stern_max_rad - tol)
+                 | (np.abs(rpm) >= rpm_max - 1e-3))
+    psi_corr = np.asarray(frames.get("psi_corr_rad", []), dtype=float)
+    return {
+        "rudder_reversals_per_min": reversals_per_minute(rudder, duration),
+        "stern_reversals_per_min": reversals_per_minute(stern, duration),
+        "saturation_fraction": float(np.mean(saturated)) if len(saturated) else 0.0,
+        "max_abs_heading_correction_cmd_deg": float(np.degrees(np.max(np.abs(psi_corr)))) if len(psi_corr) else None,
+    }
+
+
+def jitter_summary(values_us) -> dict:
+    return _percentile_dict(values_us)

@@ -1,0 +1,105 @@
+"""Scenario files: the mission, the start state, the current and the limits of one reference run.
+
+TOML read with tomllib; every key is required and checked, unknown keys are refused (a typo must not fall
+back to a default). Degrees and knots are converted to SI here, at the edge.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+SCENARIO_DIR = Path(__file__).parent / "scenarios"
+KNOT_M_S = 1852.0 / 3600.0
+
+_SCHEMA = {
+    "": {"name": str, "description": str, "vehicle": str, "mission": str, "speed_command_m_s": float,
+         "time_limit_s": float, "home": dict, "start": dict, "current": dict},
+    "home": {"lat_deg": float, "lon_deg": float},
+    "start": {"north_m": float, "east_m": float, "depth_m": float, "heading_deg": float, "u_m_s": float},
+    "current": {"speed_kn": float, "toward_deg": float, "vertical_m_s": float},
+}
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    vehicle: str
+    mission_path: Path
+    speed_command_m_s: float
+    time_limit_s: float
+    home_lat_deg: float
+    home_lon_deg: float
+    start_north_m: float
+    start_east_m: float
+    start_depth_m: float
+    start_heading_rad: float
+    start_u_m_s: float
+    current_speed_m_s: float
+    current_toward_rad: float
+    current_vertical_m_s: float
+
+
+def _check_table(table: dict, section: str, path: Path) -> None:
+    schema = _SCHEMA[section]
+    where = f"{path}: " + (f"[{section}] " if section else "")
+    for key in table:
+        if key not in schema:
+            raise ScenarioError(f"{where}unknown key '{key}'")
+    for key, kind in schema.items():
+        if key not in table:
+            raise ScenarioError(f"{where}missing key '{key}'")
+        value = table[key]
+        if kind is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ScenarioError(f"{where}'{key}' must be a finite number, got {value!r}")
+        elif not isinstance(value, kind):
+            raise ScenarioError(f"{where}'{key}' must be a {kind.__name__}, got {value!r}")
+
+
+def scenario_path(name_or_path: str) -> Path:
+    candidate = Path(name_or_path)
+    if candidate.suffix == ".toml" or candidate.exists():
+        return candidate
+    return SCENARIO_DIR / f"{name_or_path}.toml"
+
+
+def available_scenarios() -> list[str]:
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+
+
+def load_scenario(name_or_path: str) -> Scenario:
+    """Load a scenario by name (hil_sim/scenarios/NAME.toml) or path."""
+    path = scenario_path(name_or_path)
+    if not path.exists():
+        raise ScenarioError(f"no scenario '{name_or_path}' (known: {', '.join(available_scenarios())})")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from exc
+    _check_table(data, "", path)
+    for section in ("home", "start", "current"):
+        _check_table(data[section], section, path)
+    if data["speed_command_m_s"] <= 0 or data["time_limit_s"] <= 0:
+        raise ScenarioError(f"{path}: speed_command_m_s and time_limit_s must be positive")
+    if data["current"]["speed_kn"] < 0:
+        raise ScenarioError(f"{path}: [current] 'speed_kn' must not be negative")
+    mission = (path.parent / data["mission"]).resolve()
+    start, current, home = data["start"], data["current"], data["home"]
+    return Scenario(
+        name=data["name"], description=data["description"], vehicle=data["vehicle"], mission_path=mission,
+        speed_command_m_s=float(data["speed_command_m_s"]), time_limit_s=float(data["time_limit_s"]),
+        home_lat_deg=float(home["lat_deg"]), home_lon_deg=float(home["lon_deg"]),
+        start_north_m=float(start["north_m"]), start_east_m=float(start["east_m"]),
+        start_depth_m=float(start["depth_m"]), start_heading_rad=math.radians(start["heading_deg"]),
+        start_u_m_s=float(start["u_m_s"]),
+        current_speed_m_s=float(current["speed_kn"]) * KNOT_M_S,
+        current_toward_rad=math.radians(current["toward_deg"]),
+        current_vertical_m_s=float(current["vertical_m_s"]),
+    )

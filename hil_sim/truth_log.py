@@ -1,0 +1,44 @@
+"""The bench's 100 Hz record of the plant's true state, preallocated, written as CSV at the end of a run."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+TRUTH_COLUMNS = (
+    "t_s", "north_m", "east_m", "depth_m", "roll_rad", "pitch_rad", "heading_rad",
+    "u_m_s", "v_m_s", "w_m_s", "p_rad_s", "q_rad_s", "r_rad_s",
+    "u_water_m_s", "v_water_m_s", "w_water_m_s", "vn_m_s", "ve_m_s", "vd_m_s",
+    "rudder_rad", "stern_plane_rad", "propeller_rpm",
+)
+_SNAPSHOT_FIELDS = TRUTH_COLUMNS[1:]
+
+
+class TruthLog:
+    """Fixed-capacity table of plant snapshots: no allocation per step (rows are preallocated)."""
+
+    def __init__(self, capacity_rows: int):
+        self._data = np.zeros((capacity_rows, len(TRUTH_COLUMNS)))
+        self._n = 0
+
+    def append(self, snapshot) -> None:
+        if self._n >= self._data.shape[0]:
+            raise OverflowError("truth log capacity exceeded")
+        row = self._data[self._n]
+        row[0] = snapshot.t_us * 1e-6
+        for i, name in enumerate(_SNAPSHOT_FIELDS, start=1):
+            row[i] = getattr(snapshot, name)
+        self._n += 1
+
+    def __len__(self) -> int:
+        return self._n
+
+    def column(self, name: str) -> np.ndarray:
+        return self._data[: self._n, TRUTH_COLUMNS.index(name)]
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        return {name: self.column(name) for name in TRUTH_COLUMNS}
+
+    def write_csv(self, path: Path) -> None:
+        np.savetxt(path, self._data[: self._n], delimiter=",", header=",".join(TRUTH_COLUMNS), comments="",
+                   fmt="%.7g")
