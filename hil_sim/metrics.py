@@ -71,8 +71,14 @@ def reversals_per_minute(commands_rad, duration_s: float) -> float:
     return flips * 60.0 / duration_s
 
 
-def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, capture_mode: str = "either") -> dict:
-    """Waypoints and per-leg errors from the truth log (dict of equal-length arrays, see truth_log)."""
+CAPTURE_MODES = {0: "sphere", 1: "plane", 2: "either", "sphere": "sphere", "plane": "plane", "either": "either"}
+
+
+def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, capture_mode="either") -> dict:
+    """Waypoints and per-leg errors from the truth log (dict of equal-length arrays, see truth_log).
+
+    capture_mode: "sphere", "plane" or "either" (or the WP_CAPTURE parameter's 0, 1, 2)."""
+    capture_mode = CAPTURE_MODES[capture_mode]
     t = truth["t_s"]
     pos = np.column_stack([truth["north_m"], truth["east_m"], truth["depth_m"]])
     heading = truth["heading_rad"]

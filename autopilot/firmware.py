@@ -1,0 +1,114 @@
+"""The autopilot's frame work cut into the executive's task table.
+
+The laws are pure (autopilot.frame); this module owns their state between frames, the one-sample input
+latch and the output slot, and hands the executive its static table:
+
+    latch_inputs -> guidance_control -> write_outputs -> telemetry (slack) -> housekeeping (slack)
+
+The input driver (the HIL adapter or the in-process bench) calls `offer_input` whenever a sample arrives;
+`latch_inputs` takes the newest one as the frame's consistent snapshot. `write_outputs` publishes the frame's
+command through the output callback. A frame the executive skips runs none of these, so the output slot, and
+the actuators behind it, hold their last value.
+
+Failsafe: when the latched sample is older than FS_TIMEOUT_MS at the frame's release, or there is none,
+the frame does not run the laws and commands the failsafe output (planes neutral, propeller stopped); the
+laws' state is kept, and control resumes from it with the next fresh sample. Entries and exits are counted.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from autopilot.executive import Task
+from autopilot.frame import FrameConfig, frame_step, initial_frame_state
+from autopilot.records import NEUTRAL_STOP, ActuatorCommand, NavInput
+
+# Time budgets (µs) per task, from the frame compute measured on this machine with margin (see
+# docs/executive.md): the full float frame runs in about 0.1-0.2 ms, fixed point in about 0.5-1 ms.
+BUDGET_LATCH_US = 200
+BUDGET_CONTROL_US = 5_000
+BUDGET_WRITE_US = 2_000
+BUDGET_TELEMETRY_US = 5_000
+BUDGET_HOUSEKEEPING_US = 20_000
+
+
+class Firmware:
+    """State holder and task bodies of the autopilot around the pure frame law."""
+
+    def __init__(self, cfg: FrameConfig, on_output: Callable[[ActuatorCommand, int], None] | None = None,
+                 on_frame: Callable[[object, ActuatorCommand], None] | None = None,
+                 housekeeping: Callable[[], None] | None = None):
+        self.cfg = cfg
+        self.state = initial_frame_state(cfg)
+        self._fs_timeout_us = int(cfg.params["FS_TIMEOUT_MS"]) * 1000
+        self._on_output = on_output
+        self._on_frame = on_frame
+        self._housekeeping = housekeeping
+        self._pending: NavInput | None = None
+        self._latched: NavInput | None = None
+        self._cmd: ActuatorCommand = NEUTRAL_STOP
+        self._cmd_t_us = 0
+        self.output: ActuatorCommand = NEUTRAL_STOP
+        self.last_info = None
+        self.in_failsafe = False
+        self.failsafe_entries = 0
+        self.failsafe_exits = 0
+        self.frames_run = 0
+
+    # ---- driver side (any time) ----
+    def offer_input(self, nav: NavInput) -> None:
+        """Hand over the newest validated navigation sample (the edge has refused bad ones)."""
+        self._pending = nav
+
+    def reset_session(self) -> None:
+        """A new simulator session: forget the input history (the laws' state is re-initialised)."""
+        self._pending = None
+        self._latched = None
+        self.state = initial_frame_state(self.cfg)
+
+    # ---- task bodies: fn(frame_index, release_ns) ----
+    def latch_inputs(self, frame: int, release_ns: int) -> None:
+        self._latched = self._pending
+
+    def guidance_control(self, frame: int, release_ns: int) -> None:
+        nav = self._latched
+        release_us = release_ns // 1000
+        stale = nav is None or release_us - nav.t_us > self._fs_timeout_us
+        if stale:
+            if not self.in_failsafe:
+                self.in_failsafe = True
+                self.failsafe_entries += 1
+            self._cmd = NEUTRAL_STOP
+            self._cmd_t_us = nav.t_us if nav is not None else release_us
+            self.last_info = None
+            return
+        if self.in_failsafe:
+            self.in_failsafe = False
+            self.failsafe_exits += 1
+        cmd, self.state, info = frame_step(self.cfg, self.state, nav)
+        self._cmd = cmd
+        self._cmd_t_us = nav.t_us
+        self.last_info = info
+        self.frames_run += 1
+
+    def write_outputs(self, frame: int, release_ns: int) -> None:
+        self.output = self._cmd
+        if self._on_output is not None:
+            self._on_output(self._cmd, self._cmd_t_us)
+
+    def telemetry(self, frame: int, release_ns: int) -> None:
+        if self._on_frame is not None and self.last_info is not None:
+            self._on_frame(self.last_info, self._cmd)
+
+    def housekeeping_task(self, frame: int, release_ns: int) -> None:
+        if self._housekeeping is not None:
+            self._housekeeping()
+
+    def task_table(self) -> tuple[Task, ...]:
+        """The static table, in frame order (critical first, then slack)."""
+        return (
+            Task("latch_inputs", 1, BUDGET_LATCH_US, self.latch_inputs),
+            Task("guidance_control", 1, BUDGET_CONTROL_US, self.guidance_control),
+            Task("write_outputs", 1, BUDGET_WRITE_US, self.write_outputs),
+            Task("telemetry", 1, BUDGET_TELEMETRY_US, self.telemetry, slack=True),
+            Task("housekeeping", 2, BUDGET_HOUSEKEEPING_US, self.housekeeping_task, slack=True),
+        )

@@ -1,0 +1,260 @@
+"""One control frame: sequencer -> track errors -> guidance (both planes) -> SMC heading and pitch -> speed.
+
+    cfg = build_frame_config(mission, params, gains, arith="float")   # once per mission / parameter set
+    state = initial_frame_state(cfg)
+    cmd, state, info = frame_step(cfg, state, nav)                     # once per frame (FRAME_PERIOD_MS)
+
+All trig, sqrt and division happens in build_frame_config: the geometry of every leg (and of the hold
+leg after the last waypoint) is computed there, so a leg switch inside a frame is a table look-up.
+Each law is called exactly once per frame; the track errors are evaluated a second time only in the frame
+in which a waypoint is captured (on the new leg), and guidance starts the new leg from a fresh state
+(no integral, no derivative history), while the pitch law's theta_I (a trim, not a track property) is kept.
+After the last waypoint, FrameInfo.mission_complete is true, leg_index stays at the last leg, and the errors
+and commands refer to the hold leg (the final course continued at the final depth).
+
+In fixed mode (`arith="fixed"`) the NavInput is converted to Q16.16 on entry (rounded, saturated), every
+law runs in Q16.16, and the ActuatorCommand and FrameInfo are converted back on exit. `sat_events` counts
+the logged signals of the frame (inputs, errors, commands, sigmas, new state) that carry the saturation
+flag; the flags are then cleared in the stored state, like a status register read once per frame.
+A NavInput with a non-finite field, or a heading beyond +-3 pi, raises NavInputError naming the field: the
+edge should refuse such input before it gets here, and the frame never computes on it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+from autopilot.arith import Arith, get_arith, wrap_pi
+from autopilot.fixed_point import Q16_16
+from autopilot.gains import Gains, load_gains
+from autopilot.guidance import (MODE_NAMES, GuidanceParams, GuidanceState, guidance_step, initial_guidance_state,
+                                make_guidance_params)
+from autopilot.mission import Mission
+from autopilot.params import ParamSet
+from autopilot.records import ActuatorCommand, NavInput
+from autopilot.smc import (PitchSmcState, SmcParams, initial_pitch_state, make_smc_params, smc_heading_step,
+                           smc_pitch_step)
+from autopilot.speed_control import SpeedParams, SpeedState, initial_speed_state, make_speed_params, speed_step
+from autopilot.track_geometry import LegGeometry, hold_leg_geometry, leg_geometry, track_errors
+from autopilot.waypoints import SequencerParams, SequencerState, initial_sequencer_state, make_sequencer_params, \
+    sequencer_step
+
+_NAV_FIELDS = ("north_m", "east_m", "depth_m", "roll_rad", "pitch_rad", "heading_rad",
+               "u_m_s", "v_m_s", "w_m_s", "p_rad_s", "q_rad_s", "r_rad_s")
+_HEADING_ABS_MAX = 3.0 * math.pi
+
+
+class NavInputError(ValueError):
+    """A NavInput the frame refuses to compute on; the message names the field."""
+
+
+@dataclass(frozen=True)
+class FrameConfig:
+    """Everything a frame needs, in the numbers of one Arith. Build with build_frame_config."""
+
+    arith: str
+    ar: Arith
+    mission: Mission
+    params: ParamSet
+    gains: Gains
+    frame_period_us: int
+    legs: tuple  # LegGeometry per leg
+    hold_leg: LegGeometry
+    guid_h: GuidanceParams
+    guid_v: GuidanceParams
+    smc_h: SmcParams
+    smc_p: SmcParams
+    speed: SpeedParams
+    seq: SequencerParams
+    u_cruise_m_s: object
+
+
+@dataclass(frozen=True)
+class FrameState:
+    frame_index: int
+    seq: SequencerState
+    guid_h: GuidanceState
+    guid_v: GuidanceState
+    smc_p: PitchSmcState
+    speed: SpeedState
+    sat_events_total: int
+
+
+@dataclass(frozen=True)
+class FrameInfo:
+    """What a log needs from one frame (SI floats; modes as "P"/"PID")."""
+
+    t_us: int
+    frame_index: int
+    arith: str
+    leg_index: int
+    d1_m: float
+    d2_m: float
+    along_m: float
+    psi0_rad: float
+    theta0_rad: float
+    psi_corr_rad: float
+    theta_corr_rad: float
+    psi_com_rad: float
+    theta_com_rad: float
+    sigma_heading: float
+    sigma_pitch: float
+    theta_i_rad_s: float
+    u_com_m_s: float
+    guid_h_mode: str
+    guid_v_mode: str
+    psi_corr_saturated: bool
+    theta_corr_saturated: bool
+    rudder_saturated: bool
+    stern_saturated: bool
+    rpm_saturated: bool
+    reached_index: int
+    mission_complete: bool
+    sat_events: int
+    sat_events_total: int
+
+
+def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "float") -> FrameConfig:
+    """The frame's constants for a mission, a parameter set and gains (a Gains or a gains file name)."""
+    if not isinstance(mission, Mission):
+        raise TypeError(f"mission must be a Mission, got {type(mission).__name__}")
+    if not isinstance(params, ParamSet):
+        raise TypeError(f"params must be a ParamSet, got {type(params).__name__}")
+    if not isinstance(gains, Gains):
+        gains = load_gains(gains)
+    ar = get_arith(arith)
+    p = params
+    period_ms = p["FRAME_PERIOD_MS"]
+    dt_s = period_ms / 1000.0
+    rad = math.radians
+    points = [wp.as_tuple() for wp in mission.waypoints]
+    legs = tuple(leg_geometry(ar, points[i], points[i + 1]) for i in range(len(points) - 1))
+    hold = hold_leg_geometry(ar, points[-2], points[-1])
+
+    def guidance(plane: str) -> GuidanceParams:
+        return make_guidance_params(
+            ar, kp=p[f"GUID_{plane}_KP"], ki=p[f"GUID_{plane}_KI"], kd=p[f"GUID_{plane}_KD"],
+            d_max_m=p[f"GUID_{plane}_DMAX_M"], limit_rad=rad(p[f"GUID_{plane}_LIM_DEG"]),
+            i_limit_rad=rad(p[f"GUID_{plane}_IMAX_DEG"]), dt_s=dt_s, bump_tau_s=p["GUID_BUMP_TAU_S"])
+
+    gh, gp = gains.heading, gains.pitch
+    return FrameConfig(
+        arith=ar.name, ar=ar, mission=mission, params=params, gains=gains,
+        frame_period_us=period_ms * 1000, legs=legs, hold_leg=hold,
+        guid_h=guidance("H"), guid_v=guidance("V"),
+        smc_h=make_smc_params(ar, gh.h, gh.k, gh.hb_inv, gh.eta * p["SMC_H_ETA_SCL"],
+                              gh.boundary_layer * p["SMC_H_PHI_SCL"], p["SMC_FUNC"], rad(p["SMC_RUD_MAX_DEG"]), dt_s),
+        smc_p=make_smc_params(ar, gp.h, gp.k, gp.hb_inv, gp.eta * p["SMC_P_ETA_SCL"],
+                              gp.boundary_layer * p["SMC_P_PHI_SCL"], p["SMC_FUNC"], rad(p["SMC_STN_MAX_DEG"]), dt_s,
+                              ti_max_rad_s=p["SMC_P_TI_MAX"]),
+        speed=make_speed_params(ar, p["SPD_KP"], p["SPD_KI"], p["SPD_FF_RPM_MPS"], p["SPD_RPM_MAX"],
+                                p["SPD_IMAX_RPM"], dt_s),
+        seq=make_sequencer_params(ar, p["WP_RADIUS_M"], p["WP_CAPTURE"], len(legs)),
+        u_cruise_m_s=ar.num(p["SPD_CRUISE_M_S"]),
+    )
+
+
+def initial_frame_state(cfg: FrameConfig) -> FrameState:
+    """State before the first frame: on leg 0, every integrator empty."""
+    return FrameState(
+        frame_index=0, seq=initial_sequencer_state(), guid_h=initial_guidance_state(cfg.guid_h),
+        guid_v=initial_guidance_state(cfg.guid_v), smc_p=initial_pitch_state(cfg.smc_p),
+        speed=initial_speed_state(cfg.speed), sat_events_total=0,
+    )
+
+
+def _nav_numbers(ar: Arith, nav: NavInput) -> tuple:
+    values = []
+    for name in _NAV_FIELDS:
+        x = getattr(nav, name)
+        if not math.isfinite(x):
+            raise NavInputError(f"NavInput.{name} is not finite ({x!r})")
+        values.append(ar.num(x))
+    if abs(nav.heading_rad) > _HEADING_ABS_MAX:
+        raise NavInputError(f"NavInput.heading_rad = {nav.heading_rad!r} is beyond +-3 pi")
+    return tuple(values)
+
+
+def _active_leg(cfg: FrameConfig, seq: SequencerState) -> LegGeometry:
+    return cfg.hold_leg if seq.mission_complete else cfg.legs[seq.leg_index]
+
+
+def frame_step(cfg: FrameConfig, state: FrameState, nav: NavInput):
+    """One control frame. Returns (ActuatorCommand, FrameState, FrameInfo)."""
+    ar = cfg.ar
+    north, east, depth, _roll, pitch, heading, u, v, w, _p, q, r = _nav_numbers(ar, nav)
+
+    leg = _active_leg(cfg, state.seq)
+    err = track_errors(leg, north, east, depth)
+    seq, seq_info = sequencer_step(cfg.seq, state.seq, leg, err, north, east, depth)
+    guid_h_state, guid_v_state = state.guid_h, state.guid_v
+    if seq_info.reached_index >= 0:
+        leg = _active_leg(cfg, seq)
+        err = track_errors(leg, north, east, depth)
+        guid_h_state = initial_guidance_state(cfg.guid_h)
+        guid_v_state = initial_guidance_state(cfg.guid_v)
+
+    psi_corr, guid_h, gh_info = guidance_step(cfg.guid_h, guid_h_state, err.d1_m)
+    theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, err.d2_m)
+    psi_com = wrap_pi(ar, leg.psi0_rad - psi_corr)
+    theta_com = leg.theta0_rad - theta_corr
+
+    rudder, smc_h_info = smc_heading_step(cfg.smc_h, wrap_pi(ar, heading), psi_com, v, r)
+    stern, smc_p, smc_p_info = smc_pitch_step(cfg.smc_p, state.smc_p, pitch, theta_com, w, q)
+    rpm, speed, spd_info = speed_step(cfg.speed, state.speed, cfg.u_cruise_m_s, u)
+
+    new_state = FrameState(frame_index=state.frame_index + 1, seq=seq, guid_h=guid_h, guid_v=guid_v,
+                           smc_p=smc_p, speed=speed, sat_events_total=state.sat_events_total)
+    sat_events = 0
+    if ar.name == "fixed":
+        observed = (north, east, depth, pitch, heading, u, v, w, q, r, err.d1_m, err.d2_m, err.along_m,
+                    psi_corr, theta_corr, psi_com, theta_com, smc_h_info.sigma, smc_p_info.sigma,
+                    rudder, stern, rpm)
+        sat_events = sum(1 for x in observed if x.sat) + _count_flagged(new_state)
+        if sat_events:
+            new_state = _clear_flags(new_state)
+            new_state = replace(new_state, sat_events_total=state.sat_events_total + sat_events)
+
+    f = ar.to_float
+    cmd = ActuatorCommand(rudder_rad=f(rudder), stern_plane_rad=f(stern), propeller_rpm=f(rpm))
+    info = FrameInfo(
+        t_us=nav.t_us, frame_index=state.frame_index, arith=ar.name, leg_index=seq.leg_index,
+        d1_m=f(err.d1_m), d2_m=f(err.d2_m), along_m=f(err.along_m),
+        psi0_rad=f(leg.psi0_rad), theta0_rad=f(leg.theta0_rad),
+        psi_corr_rad=f(psi_corr), theta_corr_rad=f(theta_corr), psi_com_rad=f(psi_com), theta_com_rad=f(theta_com),
+        sigma_heading=f(smc_h_info.sigma), sigma_pitch=f(smc_p_info.sigma),
+        theta_i_rad_s=f(smc_p.theta_i_rad_s), u_com_m_s=f(cfg.u_cruise_m_s),
+        guid_h_mode=MODE_NAMES[gh_info.mode], guid_v_mode=MODE_NAMES[gv_info.mode],
+        psi_corr_saturated=gh_info.saturated, theta_corr_saturated=gv_info.saturated,
+        rudder_saturated=smc_h_info.saturated, stern_saturated=smc_p_info.saturated,
+        rpm_saturated=spd_info.saturated, reached_index=seq_info.reached_index,
+        mission_complete=seq.mission_complete, sat_events=sat_events, sat_events_total=new_state.sat_events_total,
+    )
+    return cmd, new_state, info
+
+
+def _substates(state: FrameState):
+    return (state.guid_h, state.guid_v, state.smc_p, state.speed)
+
+
+def _count_flagged(state: FrameState) -> int:
+    count = 0
+    for sub in _substates(state):
+        for fld in fields(sub):
+            value = getattr(sub, fld.name)
+            if type(value) is Q16_16 and value.sat:
+                count += 1
+    return count
+
+
+def _clear_flags(state: FrameState) -> FrameState:
+    def clean(sub):
+        changes = {}
+        for fld in fields(sub):
+            value = getattr(sub, fld.name)
+            if type(value) is Q16_16 and value.sat:
+                changes[fld.name] = Q16_16(value.raw)
+        return replace(sub, **changes) if changes else sub
+
+    return replace(state, guid_h=clean(state.guid_h), guid_v=clean(state.guid_v), smc_p=clean(state.smc_p),
+                   speed=clean(state.speed))

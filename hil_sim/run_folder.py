@@ -1,0 +1,91 @@
+"""The run folder: metrics.json (scored from truth), the truth and frame logs, and a summary table."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from hil_sim.metrics import jitter_summary, score_commands, score_tracking
+
+WAYPOINT_NAMES = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
+
+
+def waypoint_names(count: int) -> list[str]:
+    return [WAYPOINT_NAMES[i] if i < len(WAYPOINT_NAMES) else f"W{i}" for i in range(count)]
+
+
+def build_metrics(record) -> dict:
+    """metrics.json content for a RunRecord (see DESIGN.md, "The run folder")."""
+    params = record.params
+    names = waypoint_names(len(record.waypoints_ned))
+    tracking = score_tracking(record.truth.as_dict(), record.waypoints_ned, names,
+                              capture_radius_m=params["WP_RADIUS_M"], capture_mode=params["WP_CAPTURE"])
+    veh = record.vehicle
+    commands = score_commands(record.frames.as_dict(), math.radians(params["SMC_RUD_MAX_DEG"]),
+                              math.radians(params["SMC_STN_MAX_DEG"]), params["SPD_RPM_MAX"]) \
+        if len(record.frames) else {}
+    stats = record.executive_stats
+    control = stats["tasks"].get("guidance_control", {})
+    return {
+        "scenario": record.scenario.name,
+        "link": record.link,
+        "arith": record.setup.arith,
+        "gains": record.setup.gains,
+        "sim_time_s": round(record.sim_time_s, 3),
+        "wall_time_s": round(record.wall_time_s, 3),
+        "realtime_factor": round(record.sim_time_s / record.wall_time_s, 1) if record.wall_time_s > 0 else None,
+        "mission_complete_reported": record.mission_complete,
+        **tracking,
+        "frames": stats["frames"],
+        "overruns": stats["overruns"],
+        "skips": stats["skips"],
+        "jitter_us": stats["jitter_us"],
+        "frame_compute_us": {"p50": control.get("p50_us"), "max": control.get("max_us")},
+        "frame_compute_bench_us": jitter_summary(record.frames.column("compute_us")),
+        **commands,
+        "failsafe_entries": record.firmware_counts["failsafe_entries"],
+        "actuator_clamps": record.plant_clamps,
+        "link_stats": record.link_stats,
+        "executive": stats,
+        "vehicle": veh.name,
+        "current": {"speed_m_s": record.scenario.current_speed_m_s,
+                    "toward_deg": math.degrees(record.scenario.current_toward_rad)},
+    }
+
+
+def write_run_folder(record, out_dir: Path) -> dict:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    metrics = build_metrics(record)
+    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    record.truth.write_csv(out_dir / "truth.csv")
+    record.frames.write_csv(out_dir / "frames.csv")
+    (out_dir / "params.json").write_text(json.dumps(record.params.as_dict(), indent=2) + "\n")
+    return metrics
+
+
+def _f(x, fmt="{:.2f}") -> str:
+    return "-" if x is None else fmt.format(x)
+
+
+def summary_table(metrics: dict) -> str:
+    """A short human summary of one run."""
+    lines = [
+        f"scenario {metrics['scenario']}  link {metrics['link']}  arith {metrics['arith']}  gains {metrics['gains']}",
+        f"sim {metrics['sim_time_s']:.1f} s in {metrics['wall_time_s']:.2f} s wall "
+        f"({metrics['realtime_factor']}x real time); all waypoints reached: {metrics['all_reached']}",
+        "waypoint  reached   t_s     miss_m",
+    ]
+    for w in metrics["waypoints"]:
+        if w.get("role") == "start":
+            continue
+        lines.append(f"  {w['name']:<7} {str(w['reached']):<8} {_f(w['t_s'], '{:7.1f}')}  {_f(w['miss_distance_m'])}")
+    lines.append("leg  xtrack_rms  settled_x  vtrack_rms  settled_v  crab_deg  pitch_corr_deg")
+    for leg in metrics["legs"]:
+        lines.append(f"  {leg['name']:<4} {_f(leg['xtrack_rms_m']):>9} {_f(leg['settled_xtrack_rms_m']):>10} "
+                     f"{_f(leg['vtrack_rms_m']):>11} {_f(leg['settled_vtrack_rms_m']):>10} "
+                     f"{_f(leg['mean_heading_correction_deg']):>9} {_f(leg['mean_pitch_correction_deg']):>14}")
+    lines.append(f"frames {metrics['frames']}  overruns {metrics['overruns']}  frame compute p50/max "
+                 f"{_f(metrics['frame_compute_us']['p50'], '{:.0f}')}/{_f(metrics['frame_compute_us']['max'], '{:.0f}')} µs"
+                 f"  rudder reversals/min {_f(metrics.get('rudder_reversals_per_min'), '{:.1f}')}"
+                 f"  stern reversals/min {_f(metrics.get('stern_reversals_per_min'), '{:.1f}')}")
+    return "\n".join(lines)
