@@ -3,8 +3,10 @@
 Runs the autopilot's task table (latch, frame = guidance + control, write, telemetry and
 housekeeping in the slack) for --seconds at --rate-hz with the real-time settings applied, then
 times the control frame alone in float and in fixed-point arithmetic, then (if installed) runs
-cyclictest for the same time as the operating system's floor. --load keeps every core busy with one
-spinning process for all of it. Prints the figures, or one JSON object with --json.
+cyclictest for the same time as the operating system's floor. A stall witness on the other CPU
+tells which late frames fell into a machine-wide stop (reported beside the raw figures). --load
+keeps every core busy with one spinning process for all of it. Prints the figures, or one JSON
+object with --json. docs/executive.md explains how to read them.
 """
 from __future__ import annotations
 
@@ -18,7 +20,7 @@ from autopilot.app.realtime import GcGuard, apply_realtime
 from autopilot.executive import Executive, Task, period_for_rate_hz
 from hil_sim.bench.timing_cyclictest import run_cyclictest
 from hil_sim.bench.timing_load import CpuLoad
-from hil_sim.bench.timing_witness import StallWitness, overlapping_gap
+from hil_sim.bench.timing_witness import StallWitness, attribute_to_stalls
 from hil_sim.cli_dispatch import CommandLineError
 
 JITTER_P99_BAR_US = {False: 200.0, True: 1000.0}  # unloaded, loaded (DESIGN.md quality bars)
@@ -130,60 +132,6 @@ def _build_table(executive_ref: list, frame, gc_guard: GcGuard) -> list[Task]:
         Task("telemetry", 1, 5000, telemetry, slack=True),
         Task("housekeeping", 1, 10000, gc_guard.collect, slack=True),
     ]
-
-
-def _quantiles_us(values_ns: list[int]) -> dict:
-    if not values_ns:
-        return {"p50": 0.0, "p99": 0.0, "max": 0.0}
-    ordered = sorted(values_ns)
-    n = len(ordered)
-    rank = lambda f: ordered[max(0, -(-(round(f * 1_000_000) * n) // 1_000_000) - 1)]  # noqa: E731
-    return {"p50": rank(0.5) / 1000, "p99": rank(0.99) / 1000, "max": ordered[-1] / 1000}
-
-
-def attribute_to_stalls(executive: Executive, witness: dict, bar_us: float) -> dict:
-    """Which late frames and overruns coincide with a stall the witness saw on the other CPU.
-
-    An overrun is explained when the witness saw the machine stop during it, or when its longest
-    task was over its budget (then the software is at fault, and the task is named).
-
-    A frame counts as "late in a machine stall" when it started more than `bar_us` after its
-    release and its wait overlaps a witness gap; the jitter outside stalls leaves only those out.
-    Uses the executive's frame trace, so lateness is measured exactly as its jitter is.
-    """
-    gaps = witness.get("gaps", [])
-    bar_ns = bar_us * 1000
-    kept, late_frames = [], []
-    for k, release, start, _finish in executive.trace():
-        late = start - release
-        gap = overlapping_gap(gaps, release, start) if late > bar_ns else None
-        if late > bar_ns:
-            late_frames.append({"frame": k, "late_us": late / 1000,
-                                "machine_stall_ms": None if gap is None else (gap[1] - gap[0]) / 1e6})
-        if gap is None:
-            kept.append(late)
-    overruns = []
-    snap = executive.stats_snapshot()
-    for item in snap["recent_overruns"]:
-        k = item["frame"]
-        window_end = executive.release_ns(k + 1) + int(item["late_us"] * 1000)
-        gap = overlapping_gap(gaps, executive.release_ns(k), window_end)
-        task = snap["tasks"].get(item["longest_task"])
-        overruns.append({**item, "machine_stall_ms": None if gap is None else (gap[1] - gap[0]) / 1e6,
-                         "longest_task_over_budget": task is not None
-                         and item["longest_us"] > task["budget_us"]})
-    return {
-        "witness_gaps": len(gaps),
-        "witness_longest_gap_ms": max(((w - a) / 1e6 for a, w in gaps), default=0.0),
-        "late_frames": late_frames,
-        "late_frames_in_machine_stalls": sum(1 for f in late_frames if f["machine_stall_ms"] is not None),
-        "jitter_us_outside_machine_stalls": _quantiles_us(kept),
-        "overruns": overruns,
-        # explained: the machine stopped (witness), or a task broke its budget (software, named)
-        "unexplained_overruns": sum(1 for o in overruns if o["machine_stall_ms"] is None
-                                    and not o["longest_task_over_budget"])
-        + max(0, executive.overruns - len(overruns)),
-    }
 
 
 def measure(args: argparse.Namespace) -> dict:
@@ -341,11 +289,12 @@ def _print_text(r: dict) -> None:
         print(f"  cyclictest (OS floor): {ct['error']}")
     else:
         lat = ct["latency_us"]
-        print(f"  cyclictest (OS floor) p50 {lat['p50']:9d} µs   p99 {lat['p99']:9d} µs   max {lat['max']:9d} µs"
-              f"   ({ct['samples']} wake-ups every {ct['interval_us']} µs)")
+        print(f"  cyclictest (OS floor) p50 {lat['p50']:9d} µs   p99 {lat['p99']:9d} µs   "
+              f"max {lat['max']:9d} µs   ({ct['samples']} wake-ups every {ct['interval_us']} µs)")
     b = r["bars"]
     compute_ok = b["frame_compute_float_ok"]
-    print(f"  bars: jitter p99 <= {b['jitter_p99_us_limit']:g} µs: {'met' if b['jitter_p99_ok'] else 'NOT met'};"
+    print(f"  bars: jitter p99 <= {b['jitter_p99_us_limit']:g} µs: "
+          f"{'met' if b['jitter_p99_ok'] else 'NOT met'};"
           f" zero overruns: {'met' if b['zero_overruns'] else 'NOT met'};"
           f" frame compute (float) max <= {b['frame_compute_float_max_us_limit']:g} µs (both ways): "
           f"{'unavailable' if compute_ok is None else 'met' if compute_ok else 'NOT met'}")

@@ -14,9 +14,12 @@ import json
 import subprocess
 import sys
 
+from autopilot.executive import Executive
+
 _WITNESS = r"""
 import ctypes, ctypes.util, json, os, sys, time
-cpu, seconds, interval_ns, threshold_ns = int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+cpu, seconds = int(sys.argv[1]), float(sys.argv[2])
+interval_ns, threshold_ns = int(sys.argv[3]), int(sys.argv[4])
 try:
     ctypes.CDLL(ctypes.util.find_library("c"), use_errno=True).prctl(1, 9)  # PDEATHSIG = SIGKILL
 except (OSError, AttributeError):
@@ -113,3 +116,57 @@ def overlapping_gap(gaps: list, t_from_ns: int, t_to_ns: int) -> tuple[int, int]
         if asleep <= t_to_ns and woke >= t_from_ns:
             return asleep, woke
     return None
+
+
+def _quantiles_us(values_ns: list[int]) -> dict:
+    if not values_ns:
+        return {"p50": 0.0, "p99": 0.0, "max": 0.0}
+    ordered = sorted(values_ns)
+    n = len(ordered)
+    rank = lambda f: ordered[max(0, -(-(round(f * 1_000_000) * n) // 1_000_000) - 1)]  # noqa: E731
+    return {"p50": rank(0.5) / 1000, "p99": rank(0.99) / 1000, "max": ordered[-1] / 1000}
+
+
+def attribute_to_stalls(executive: Executive, witness: dict, bar_us: float) -> dict:
+    """Which late frames and overruns coincide with a stall the witness saw on the other CPU.
+
+    An overrun is explained when the witness saw the machine stop during it, or when its longest
+    task was over its budget (then the software is at fault, and the task is named).
+
+    A frame counts as "late in a machine stall" when it started more than `bar_us` after its
+    release and its wait overlaps a witness gap; the jitter outside stalls leaves only those out.
+    Uses the executive's frame trace, so lateness is measured exactly as its jitter is.
+    """
+    gaps = witness.get("gaps", [])
+    bar_ns = bar_us * 1000
+    kept, late_frames = [], []
+    for k, release, start, _finish in executive.trace():
+        late = start - release
+        gap = overlapping_gap(gaps, release, start) if late > bar_ns else None
+        if late > bar_ns:
+            late_frames.append({"frame": k, "late_us": late / 1000,
+                                "machine_stall_ms": None if gap is None else (gap[1] - gap[0]) / 1e6})
+        if gap is None:
+            kept.append(late)
+    overruns = []
+    snap = executive.stats_snapshot()
+    for item in snap["recent_overruns"]:
+        k = item["frame"]
+        window_end = executive.release_ns(k + 1) + int(item["late_us"] * 1000)
+        gap = overlapping_gap(gaps, executive.release_ns(k), window_end)
+        task = snap["tasks"].get(item["longest_task"])
+        overruns.append({**item, "machine_stall_ms": None if gap is None else (gap[1] - gap[0]) / 1e6,
+                         "longest_task_over_budget": task is not None
+                         and item["longest_us"] > task["budget_us"]})
+    return {
+        "witness_gaps": len(gaps),
+        "witness_longest_gap_ms": max(((w - a) / 1e6 for a, w in gaps), default=0.0),
+        "late_frames": late_frames,
+        "late_frames_in_machine_stalls": sum(1 for f in late_frames if f["machine_stall_ms"] is not None),
+        "jitter_us_outside_machine_stalls": _quantiles_us(kept),
+        "overruns": overruns,
+        # explained: the machine stopped (witness), or a task broke its budget (software, named)
+        "unexplained_overruns": sum(1 for o in overruns if o["machine_stall_ms"] is None
+                                    and not o["longest_task_over_budget"])
+        + max(0, executive.overruns - len(overruns)),
+    }

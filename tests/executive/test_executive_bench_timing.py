@@ -97,7 +97,7 @@ def test_without_cyclictest_the_bench_says_so(monkeypatch):
 def test_late_frames_and_overruns_are_attributed_to_stalls_only_where_the_witness_saw_one():
     from autopilot.app.clocks import FakeClock
     from autopilot.executive import Executive, Task
-    from hil_sim.bench.timing import attribute_to_stalls
+    from hil_sim.bench.timing_witness import attribute_to_stalls
 
     ms = 1_000_000
     # sleeps 0..4 lead to frames 1..5: frame 2 wakes 30 ms late, frame 4 5 ms, frame 5 50 ms;
@@ -124,7 +124,7 @@ def test_late_frames_and_overruns_are_attributed_to_stalls_only_where_the_witnes
 def test_an_overrun_whose_longest_task_broke_its_budget_is_explained_by_that_task():
     from autopilot.app.clocks import FakeClock
     from autopilot.executive import Executive, Task
-    from hil_sim.bench.timing import attribute_to_stalls
+    from hil_sim.bench.timing_witness import attribute_to_stalls
 
     ms = 1_000_000
     clock = FakeClock()

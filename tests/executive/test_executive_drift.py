@@ -37,7 +37,7 @@ def test_a_million_frames_at_500_ms_do_not_drift_by_a_nanosecond():
 
 
 def test_a_third_of_a_second_period_lands_on_whole_seconds_every_third_frame():
-    # An integer period of 333_333_333 ns would lose 1 ns every 3 frames (111 µs per million).
+    # An integer period of 333_333_333 ns would lose 1 ns every 3 frames (333 µs per million).
     clock = FakeClock()
     period = period_for_rate_hz(3)
     check, state = _checker(clock, 0, period, lambda n: 0)

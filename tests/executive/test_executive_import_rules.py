@@ -6,7 +6,7 @@ import pytest
 
 import autopilot
 
-FIRMWARE_FILES = ["executive.py", "timing_stats.py"]
+FIRMWARE_FILES = ["executive.py", "task_table.py", "timing_stats.py"]
 FORBIDDEN = {"time", "logging", "socket", "serial", "pymavlink", "numpy", "hil_sim", "datetime"}
 
 

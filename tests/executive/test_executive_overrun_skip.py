@@ -4,7 +4,7 @@ import pytest
 
 from autopilot.app.clocks import FakeClock
 from autopilot.executive import Executive, Task
-from executive_helpers import MS, Recorder, fake_executive
+from executive_helpers import MS, fake_executive
 
 T = 100 * MS
 
