@@ -42,8 +42,9 @@ class CurrentVariation:
     def __post_init__(self) -> None:
         for name in ("speed_sigma_m_s", "direction_sigma_rad", "time_constant_s", "knot_interval_s"):
             x = _finite(name, getattr(self, name))
-            if x < 0.0 or (x == 0.0 and name in ("time_constant_s", "knot_interval_s")):
-                raise ValueError(f"{name} must be {'> 0' if name in ('time_constant_s', 'knot_interval_s') else '>= 0'}, got {x!r}")
+            strict = name in ("time_constant_s", "knot_interval_s")
+            if x < 0.0 or (strict and x == 0.0):
+                raise ValueError(f"{name} must be {'> 0' if strict else '>= 0'}, got {x!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int):
             raise ValueError(f"seed must be an integer, got {self.seed!r}")
 

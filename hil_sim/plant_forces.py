@@ -14,7 +14,7 @@ psi_dot). The model and every sign choice are written up in docs/plant.md; in sh
   * nu_dot = nu_r_dot + nu_c x omega + R^T c_dot, and the kinematics use the absolute nu;
   * the rigid-body Coriolis terms are the Newton-Euler ones (the source's heave bracket and its pitch
     (Iz - Ix) p r term have the opposite, unphysical sign; the paper's Eqs. 3 and 5 agree with these);
-  * propeller terms are written so that nothing divides by u (see `_propeller_note` below);
+  * propeller terms are written so that nothing divides by u (see the comment at the propeller constants);
   * cross-flow strips use the local velocity (v + x r, w - x q) for the forces and the moments.
 """
 from __future__ import annotations
@@ -92,7 +92,14 @@ def build_rhs(veh):
                                                  "Kp|p|", "Kv|v|", "Mq|q|", "Mw|q|", "Mw|w|", "Nr|r|", "Nv|r|",
                                                  "Nv|v|"))
 
-    # --- propeller (see _propeller_note): a = k n is the steady speed the shaft speed asks for.
+    # --- propeller. The source writes prop = k n / u, Xprop = Cd0 (|prop| prop - 1) and the thrust-loading
+    # factor epsilon = -1 + sgn(n)/sgn(u) (sqrt(1 + Ct) - 1) / (sqrt(1 + Ct1) - 1), Ct = Ct1 |prop| prop, and
+    # every use of epsilon carries at least one factor u. For u > 0 these are exactly
+    #     u^2 Xprop   = Cd0 (a|a| - u|u|),   a = k n (the steady speed the shaft speed asks for)
+    #     epsilon * u = -u + sgn(n) (sqrt(u^2 + Ct1 a^2) - |u|) / (sqrt(1 + Ct1) - 1)
+    # which stay finite and smooth through u = 0 (bollard thrust Cd0 a|a|) with the same steady state u = a.
+    # sqrt(u^2 + Ct1 a^2) - |u| is computed as Ct1 a^2 / (sqrt(u^2 + Ct1 a^2) + |u|) against cancellation.
+    # u is the water-relative surge speed (the propeller works in the water).
     k_prop = veh.prop_speed_per_rad_s
     kThr = r2 * veh.prop_cd0
     ct1 = veh.prop_thrust_loading * L * L / 2.0
@@ -170,21 +177,21 @@ def build_rhs(veh):
              + (kXqdsn * q + kXwdsn * wr + kXdsdsn * ur * d_s) * d_s * eu
              + thrust - wmb * sth)
         Y = (kYuv * av + kYvw * vw + kYup * up + kYur * ur_ + kYvq * vq + kYwp * wp + kYwr * wr_ + kYpq * pq
-             + kYqr * qr + kYpp * pp + kYrr * rr + kYdr * uu * d_r + wmb * cth * sphi)
+             + kYqr * qr + kYpp * pp + kYrr * rr + kYdr * uu * d_r + wmb * R32)
         Z = (kZuw * aw + kZvv * vv + kZuq * uq + kZvp * vp + kZvr * vr_ + kZpp * pp + kZpr * pr + kZrr * rr
              + kZqr * qr + kZqq * qq + kZds * uu_ds + kZdb2 * uu * d_b
-             + (kZqn * q + kZwn * wr + kZdsn * ur * d_s) * eu + wmb * cth * cphi)
+             + (kZqn * q + kZwn * wr + kZdsn * ur * d_s) * eu + wmb * R33)
         K = (kKuv * uv + kKvw * vw + kKup * ap_ + kKur * ur_ + kKvq * vq + kKwp * wp + kKwr * wr_ + kKpq * pq
              + kKqr * qr + kKpr * pr + kKrr * rr + kKqq * qq + kKvp * vp + kKuq * uq
              + kKpn * p * eu + kKprop * uu * ur + (kKdb2 * d_b + kKdr * d_r) * uu
-             + Gy * cth * cphi - Gz * cth * sphi)
-        M = (kMuw * uw + kMvv * vv + kMuq * uq + kMuq_h * aq_ + kMvp * vp + kMvr * vr_ + kMwq * wq + kMpp * pp + kMpr * pr
-             + kMrr * rr + kMqr * qr + kMpq * pq + (kMds * d_s + kMdb2 * d_b) * uu
+             + Gy * R33 - Gz * R32)
+        M = (kMuw * uw + kMvv * vv + kMuq * uq + kMuq_h * aq_ + kMvp * vp + kMvr * vr_ + kMwq * wq + kMpp * pp
+             + kMpr * pr + kMrr * rr + kMqr * qr + kMpq * pq + (kMds * d_s + kMdb2 * d_b) * uu
              + (kMqn * q + kMwn * wr + kMdsn * ur * d_s) * eu
-             - Gz * sth - Gx * cth * cphi)
-        N = (kNuv * uv + kNvw * vw + kNup * up + kNur * ur_ + kNur_h * ar_ + kNvq * vq + kNwp * wp + kNwr * wr_ + kNpq * pq
-             + kNqr * qr + kNpp * pp + kNqq * qq + kNpr * pr + kNwq * wq + kNvr * vr_
-             + (kNprop + kNdr * d_r) * uu + Gx * cth * sphi + Gy * sth)
+             - Gz * sth - Gx * R33)
+        N = (kNuv * uv + kNvw * vw + kNup * up + kNur * ur_ + kNur_h * ar_ + kNvq * vq + kNwp * wp + kNwr * wr_
+             + kNpq * pq + kNqr * qr + kNpp * pp + kNqq * qq + kNpr * pr + kNwq * wq + kNvr * vr_
+             + (kNprop + kNdr * d_r) * uu + Gx * R32 + Gy * sth)
         if has_abs_terms:
             aur = ur if ur >= 0.0 else -ur
             avr = vr if vr >= 0.0 else -vr
@@ -250,14 +257,3 @@ def build_rhs(veh):
 
     return rhs
 
-
-_propeller_note = """
-The source writes prop = k n / u, Xprop = Cd0 (|prop| prop - 1) and a thrust-loading factor
-epsilon = -1 + sgn(n)/sgn(u) (sqrt(1 + Ct) - 1) / (sqrt(1 + Ct1) - 1), Ct = Ct1 |prop| prop; every use of
-epsilon is multiplied by at least one u. For u > 0 these are exactly
-    u^2 Xprop   = Cd0 (a|a| - u|u|),                    a = k n
-    epsilon * u = -u + sgn(n) (sqrt(u^2 + Ct1 a^2) - |u|) / (sqrt(1 + Ct1) - 1)
-and the right-hand sides are finite and continuous through u = 0: bollard thrust Cd0 a|a| at rest, and
-the same steady state (u = a) as the source. sqrt(u^2 + Ct1 a^2) - |u| is computed as
-Ct1 a^2 / (sqrt(u^2 + Ct1 a^2) + |u|) to avoid cancellation. u here is the water-relative surge speed.
-"""

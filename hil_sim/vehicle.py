@@ -118,7 +118,8 @@ def load_vehicle(name_or_path: str | Path) -> Vehicle:
         raw = path.read_bytes()
     except OSError as exc:
         known = ", ".join(available_vehicles())
-        raise VehicleFileError(f"{path}: cannot read the vehicle file ({exc.strerror}); shipped vehicles: {known}") from exc
+        raise VehicleFileError(f"{path}: cannot read the vehicle file ({exc.strerror}); "
+                               f"shipped vehicles: {known}") from exc
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

@@ -41,7 +41,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     _common(p)
     p = sub.add_parser("zigzag", help="zigzag: first and second overshoot angles and period")
     p.add_argument("--rudder-deg", type=float, default=10.0, help="rudder angle (default 10)")
-    p.add_argument("--switch-deg", type=float, default=10.0, help="heading change that reverses the rudder (default 10)")
+    p.add_argument("--switch-deg", type=float, default=10.0,
+                   help="heading change that reverses the rudder (default 10)")
     p.add_argument("--speed", type=float, default=1.5, metavar="M_S", help="approach speed through the water")
     p.add_argument("--reversals", type=int, default=4, help="rudder reversals to run (default 4, at least 3)")
     _common(p)

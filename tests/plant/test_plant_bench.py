@@ -1,7 +1,6 @@
 """`auv-hil bench plant`: the figures are produced and self-consistent (no timing bar asserted here)."""
 from __future__ import annotations
 
-import argparse
 import json
 
 from hil_sim.bench import plant as bench_plant

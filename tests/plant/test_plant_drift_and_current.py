@@ -146,3 +146,22 @@ def test_bad_variation_and_step_index_are_refused():
         OceanCurrent.none().velocity_ned(-1)
     with pytest.raises(ValueError, match="dt_s"):
         Plant(nps(), current=OceanCurrent(1.0, 0.0, dt_s=0.02, variation=CurrentVariation(0.1, 0.1, 10.0, 1)))
+
+
+def test_variation_has_the_gauss_markov_spread_and_correlation_time():
+    sigma_s, sigma_d, tau_s = 0.1, 0.2, 60.0
+    cur = OceanCurrent(0.7717, 0.0, variation=CurrentVariation(sigma_s, sigma_d, tau_s, seed=11))
+    knots = [cur.velocity_ned(k * 100) for k in range(30_000)]          # one per second, 30000 s
+    d_speed = [math.hypot(vn, ve) - 0.7717 for vn, ve, _ in knots]
+    d_dir = [math.atan2(ve, vn) for vn, ve, _ in knots]
+
+    def stats(xs):
+        mean = sum(xs) / len(xs)
+        var = sum((x - mean) ** 2 for x in xs) / len(xs)
+        lag1 = sum((a - mean) * (b - mean) for a, b in zip(xs, xs[1:])) / (len(xs) - 1) / var
+        return math.sqrt(var), lag1
+
+    for xs, sigma in ((d_speed, sigma_s), (d_dir, sigma_d)):
+        std, lag1 = stats(xs)
+        assert std == pytest.approx(sigma, rel=0.25)
+        assert lag1 == pytest.approx(math.exp(-1.0 / tau_s), abs=0.01)

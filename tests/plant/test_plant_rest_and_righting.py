@@ -26,7 +26,7 @@ RELEASES = [
     ("roll at cruise", "roll_rad", 1.5, 30.0, 0.05),
     ("pitch at cruise", "pitch_rad", 1.5, 60.0, 0.5),
     ("pitch at rest", "pitch_rad", 0.0, 240.0, 3.0),
-    ("roll at rest", "roll_rad", 0.0, 240.0, 3.0),
+    ("roll at rest", "roll_rad", 0.0, 240.0, 0.1),
 ]
 
 

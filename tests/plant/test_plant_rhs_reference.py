@@ -3,11 +3,13 @@ from __future__ import annotations
 
 import math
 import random
+import re
 
 import numpy as np
 import pytest
 
 from hil_sim.plant_forces import build_rhs
+from hil_sim.vehicle import VEHICLE_DIR, load_vehicle
 from plant_helpers import nps
 from plant_reference import crossflow_terms, reference_rates, rigid_body_terms
 
@@ -44,6 +46,35 @@ def test_rigid_body_heave_term_has_the_newton_euler_sign():
     u, q = 2.0, 0.1
     tau = rigid_body_terms(veh, np.array([u, 0.0, 0.0, 0.0, q, 0.0]))
     assert tau[2] == pytest.approx(veh.mass_kg * (u * q + veh.cg_m[2] * q * q), rel=1e-12)
+
+
+ABS_TERMS = {"Xuu": -0.004, "Yr|r|": 0.01, "Yv|r|": -0.02, "Yv|v|": -0.3, "Zq|q|": -0.01, "Zw|q|": 0.02,
+             "Zw|w|": -0.3, "Kp|p|": -0.002, "Kv|v|": 0.001, "Kdr": 0.003, "Mq|q|": -0.01, "Mw|q|": 0.02,
+             "Mw|w|": 0.05, "Nr|r|": -0.01, "Nv|r|": 0.02, "Nv|v|": 0.03}
+
+
+def test_the_paper_quadratic_terms_enter_when_a_vehicle_file_gives_them(tmp_path):
+    text = (VEHICLE_DIR / "nps_auv.toml").read_text()
+    for name, value in ABS_TERMS.items():
+        key = f'"{name}"' if "|" in name else name
+        text, count = re.subn(rf'^{re.escape(key)}( *)= {{ value = 0\.0,', f"{key}\\1= {{ value = {value},", text,
+                              flags=re.M)
+        assert count == 1, name
+    path = tmp_path / "with_abs.toml"
+    path.write_text(text)
+    veh = load_vehicle(path)
+    assert all(veh.coeff[k] == v for k, v in ABS_TERMS.items())
+    rhs = build_rhs(veh)
+    plain = build_rhs(nps())
+    rng = random.Random(99)
+    for _ in range(30):
+        nu, angles, delta, n, cur, acc = _random_case(rng, True)
+        nu[1:] = [-x if rng.random() < 0.5 else x for x in nu[1:]]
+        nu_dot, pos_dot, euler_dot = reference_rates(veh, nu, angles, delta, n, cur, acc)
+        expected = np.concatenate([nu_dot, pos_dot, euler_dot])
+        got = np.array(rhs(*nu, *angles, *delta, n, *cur, *acc))
+        assert np.allclose(got, expected, rtol=1e-9, atol=1e-12)
+        assert not np.allclose(got, plain(*nu, *angles, *delta, n, *cur, *acc), rtol=1e-6)
 
 
 def _at_rest(rhs, w, q):
