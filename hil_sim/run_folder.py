@@ -48,6 +48,8 @@ def build_metrics(record) -> dict:
         "link_stats": record.link_stats,
         "executive": stats,
         "vehicle": veh.name,
+        "waypoints_ned": [list(w) for w in record.waypoints_ned],
+        "waypoint_names": names,
         "current": {"speed_m_s": record.scenario.current_speed_m_s,
                     "toward_deg": math.degrees(record.scenario.current_toward_rad)},
     }
