@@ -42,3 +42,24 @@ class TruthLog:
     def write_csv(self, path: Path) -> None:
         np.savetxt(path, self._data[: self._n], delimiter=",", header=",".join(TRUTH_COLUMNS), comments="",
                    fmt="%.7g")
+
+    @classmethod
+    def from_csv(cls, path: Path) -> "TruthLog":
+        """Read a truth.csv written by `write_csv` (by this process or the simulator process) back.
+        ValueError names the file when the header is not TRUTH_COLUMNS or a value is not a number."""
+        with open(path) as fh:
+            header = fh.readline().strip()
+            if tuple(header.split(",")) != TRUTH_COLUMNS:
+                raise ValueError(f"{path}: header is not the truth log's columns {TRUTH_COLUMNS}")
+            try:
+                data = np.loadtxt(fh, delimiter=",", ndmin=2)
+            except ValueError as exc:
+                raise ValueError(f"{path}: {exc}") from exc
+        if data.size == 0:
+            data = np.zeros((0, len(TRUTH_COLUMNS)))
+        if data.shape[1] != len(TRUTH_COLUMNS):
+            raise ValueError(f"{path}: {data.shape[1]} columns, expected {len(TRUTH_COLUMNS)}")
+        log = cls(len(data))
+        log._data[:] = data
+        log._n = len(data)
+        return log

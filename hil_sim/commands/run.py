@@ -18,6 +18,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--arith", choices=("float", "fixed"), default="float", help="autopilot arithmetic")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="override an autopilot parameter (repeatable)")
+    parser.add_argument("--realtime", action="store_true",
+                        help="udp / pty: both processes on the wall clock (default lockstep, as fast as it computes)")
+    parser.add_argument("--duration-s", type=float, metavar="S",
+                        help="simulated time limit (default: the scenario's time_limit_s)")
     parser.add_argument("--json", action="store_true", help="print metrics.json instead of the summary")
 
 
@@ -35,31 +39,75 @@ def parse_param_overrides(items) -> tuple[tuple[str, float], ...]:
     return tuple(out)
 
 
+def check_run_inputs(scenario, gains: str, out: Path) -> None:
+    """Load every file the run names (vehicle, mission, gains) and make the run folder before
+    anything starts, so that a bad one is a one-line CommandLineError naming it, not a traceback
+    half-way through a run or a run whose results cannot be written."""
+    from autopilot.gains import GainsError, load_gains
+    from autopilot.mission import MissionError
+    from autopilot.mission_file import parse_qgc_wpl
+    from hil_sim.vehicle import VehicleFileError, load_vehicle
+
+    try:
+        load_vehicle(scenario.vehicle)
+    except VehicleFileError as exc:
+        raise CommandLineError(f"scenario {scenario.name!r}: vehicle {scenario.vehicle!r}: {exc}") from None
+    path = scenario.mission_path
+    try:
+        text = path.read_bytes().decode("utf-8")
+        parse_qgc_wpl(text)
+    except OSError as exc:
+        raise CommandLineError(f"mission file {path}: cannot read it ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise CommandLineError(f"mission file {path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except MissionError as exc:
+        raise CommandLineError(f"mission file {path}: {exc}") from None
+    try:
+        load_gains(gains)
+    except GainsError as exc:
+        raise CommandLineError(str(exc)) from None
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CommandLineError(f"--out {out}: cannot create the run folder ({exc.strerror})") from None
+
+
 def run(args: argparse.Namespace) -> int:
+    import dataclasses
     import json
+    import math
 
     from autopilot.gains import GainsError
     from autopilot.mission import MissionError
     from autopilot.params import ParamError
+    from hil_sim.processes import HilRunError
     from hil_sim.run_folder import summary_table, write_run_folder
     from hil_sim.run_inproc import AutopilotSetup
     from hil_sim.scenario import ScenarioError, load_scenario
 
+    if args.realtime and args.link == "inproc":
+        raise CommandLineError("--realtime needs --link udp or pty (the in-process loop runs in simulated time)")
+    if args.duration_s is not None and not (math.isfinite(args.duration_s) and args.duration_s > 0):
+        raise CommandLineError(f"--duration-s {args.duration_s}: must be a positive number of seconds")
     try:
         scenario = load_scenario(args.scenario)
+        if args.duration_s is not None:
+            scenario = dataclasses.replace(scenario, time_limit_s=args.duration_s)
         setup = AutopilotSetup(gains=args.gains, arith=args.arith, param_overrides=parse_param_overrides(args.param))
         setup.params(scenario)
     except (ScenarioError, ParamError) as exc:
         raise CommandLineError(str(exc)) from exc
     out = args.out or Path("runs") / f"{scenario.name}-{args.link}"
+    check_run_inputs(scenario, args.gains, out)
     try:
         if args.link == "inproc":
             from hil_sim.run_inproc import run_inproc
             record = run_inproc(scenario, setup)
         else:
             from hil_sim.run_hil import run_two_process
-            record = run_two_process(scenario, setup, link=args.link, out_dir=out)
-    except (GainsError, MissionError, FileNotFoundError) as exc:
+            record = run_two_process(scenario, setup, link=args.link, out_dir=out, realtime=args.realtime,
+                                     scenario_ref=args.scenario)
+    except (GainsError, MissionError, FileNotFoundError, HilRunError) as exc:
         raise CommandLineError(str(exc)) from exc
     metrics = write_run_folder(record, out)
     if args.json:

@@ -1,0 +1,199 @@
+"""`auv-autopilot`: the firmware process of the HIL bench (docs/hil-interface.md, docs/hil-bench.md).
+
+    auv-autopilot --link udpin:127.0.0.1:14560 --mission hil_sim/scenarios/paper.waypoints
+                  [--lockstep | --realtime] [--gains NAME] [--arith float|fixed] [--param NAME=VALUE ...]
+                  [--out DIR] [--duration-s S] [--exit-on-complete]
+
+The composition root: parse the command line, load the mission (QGC WPL), parameters and gains, open the
+link, wire the Firmware into the HIL edge of the chosen mode, run, and write frames.csv and
+autopilot_stats.json into --out. Exit status: 0 stopped normally (mission complete, duration, simulator
+gone after completion), 2 a bad command line or file (one line names it), 3 an internal error,
+128+N stopped by signal N (the files are written all the same).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import sys
+import time
+from pathlib import Path
+
+PROG = "auv-autopilot"
+
+
+class UsageError(Exception):
+    """A bad command-line value or file: printed as one line, exit status 2."""
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """Usage errors as one line naming the bad argument (exit status 2), like every other error here."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _OneLineParser(prog=PROG, description="The AUV autopilot firmware as a HIL process.")
+    p.add_argument("--link", required=True, metavar="URL",
+                   help="HIL link: udpin:HOST:PORT, udpout:HOST:PORT, tcp:/tcpin:HOST:PORT, DEVICE,BAUD")
+    p.add_argument("--mission", required=True, type=Path, metavar="FILE", help="mission, QGC WPL 110 file")
+    p.add_argument("--gains", default="nps_auv_u1p5", help="gains file name or path (default nps_auv_u1p5)")
+    p.add_argument("--arith", choices=("float", "fixed"), default="float", help="arithmetic of the laws")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--lockstep", dest="lockstep", action="store_true", default=True,
+                      help="frames on the samples' time stamps (default)")
+    mode.add_argument("--realtime", dest="lockstep", action="store_false", help="2 Hz frames on the wall clock")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="set a parameter (repeatable), e.g. FS_TIMEOUT_MS=1500")
+    p.add_argument("--out", type=Path, metavar="DIR", help="write frames.csv and autopilot_stats.json here")
+    p.add_argument("--duration-s", type=float, metavar="S",
+                   help="stop after S s: of sample time in lockstep, of wall time after the first frame in real time")
+    p.add_argument("--exit-on-complete", action="store_true",
+                   help="exit once the last waypoint is captured (the bench's way to end a run)")
+    p.add_argument("--exit-when-sim-stops", action="store_true",
+                   help="exit once the simulator's HEARTBEAT says it stopped stepping (MAV_STATE_STANDBY)")
+    p.add_argument("--ready-file", type=Path, metavar="FILE",
+                   help="write {pid, link, local_address} as JSON here once the link is open")
+    p.add_argument("--parent-pid", type=int, metavar="PID",
+                   help="exit when this parent process dies (set by auv-hil run)")
+    p.add_argument("--no-rt", action="store_true",
+                   help="real time: do not apply SCHED_FIFO, mlockall, timer slack, GC freeze")
+    return p
+
+
+def parse_params(items: list[str]) -> dict:
+    """NAME=VALUE strings -> {NAME: number}; UsageError naming the item that is not NAME=NUMBER."""
+    out = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise UsageError(f"--param {item!r}: expected NAME=VALUE")
+        try:
+            value = float(text)
+        except ValueError:
+            raise UsageError(f"--param {item!r}: {text!r} is not a number") from None
+        out[name] = value   # ParamSet makes it an int where the parameter is one, or refuses it
+    return out
+
+
+def load_frame_config(args):
+    """The FrameConfig for the command line's mission, parameters, gains and arithmetic."""
+    from autopilot.frame import build_frame_config
+    from autopilot.gains import GainsError
+    from autopilot.mission import MissionError
+    from autopilot.mission_file import parse_qgc_wpl
+    from autopilot.params import ParamError, ParamSet
+
+    try:
+        text = args.mission.read_text()
+    except OSError as exc:
+        raise UsageError(f"--mission {args.mission}: {exc.strerror or exc}") from exc
+    try:
+        mission = parse_qgc_wpl(text).mission
+        params = ParamSet.default()
+        for name, value in parse_params(args.param).items():
+            params = params.with_value(name, value)
+        return build_frame_config(mission, params, args.gains, arith=args.arith)
+    except (MissionError, ParamError, GainsError, ValueError) as exc:
+        raise UsageError(str(exc)) from exc
+
+
+def _write_ready_file(path: Path, link) -> None:
+    info = {"pid": os.getpid(), "link": link.url}
+    address = getattr(link, "local_address", None)
+    if address is not None:
+        info["local_address"] = list(address)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(info))
+    os.replace(tmp, path)   # the reader never sees a half-written file
+
+
+def _write_outputs(out: Path | None, edge, extra: dict) -> None:
+    if out is None or edge is None:
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    edge.frame_log.write_csv(out / "frames.csv")
+    stats = edge.stats()
+    stats.update(extra)
+    (out / "autopilot_stats.json").write_text(json.dumps(stats, indent=2) + "\n")
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO, stream=sys.stderr, format=f"{PROG} %(levelname)s: %(message)s")
+    try:
+        if args.duration_s is not None and not (args.duration_s > 0 and args.duration_s < 1e7):
+            raise UsageError(f"--duration-s {args.duration_s}: must be a positive number of seconds")
+        cfg = load_frame_config(args)
+        from firmware_iface.links import LinkOpenError, open_link
+        try:
+            link = open_link(args.link)
+        except (ValueError, LinkOpenError) as exc:
+            raise UsageError(str(exc)) from exc
+    except UsageError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    from autopilot.app.process_control import StopFlag, die_with_parent
+
+    # Only now: a command-line error must not have touched the signal handlers of the caller's process.
+    stop = StopFlag().install()
+    if args.parent_pid is not None:
+        die_with_parent(args.parent_pid)
+    return _serve(args, cfg, link, stop)
+
+
+def _serve(args, cfg, link, stop) -> int:
+    from firmware_iface.codec import MavEndpoint
+    from firmware_iface.hil_contract import AUTOPILOT_COMPONENT_ID, AUTOPILOT_SYSTEM_ID
+
+    endpoint = MavEndpoint(link, AUTOPILOT_SYSTEM_ID, AUTOPILOT_COMPONENT_ID)
+    edge = None
+    rt_record = None
+    extra: dict = {"argv": sys.argv[1:], "pid": os.getpid()}
+    status = 0
+    try:
+        if args.lockstep:
+            from autopilot.app.hil_lockstep import LockstepEdge
+            edge = LockstepEdge(endpoint, cfg, now_ns=time.monotonic_ns, perf_ns=time.perf_counter_ns)
+        else:
+            from autopilot.app.clocks import WallClock
+            from autopilot.app.hil_realtime import RealtimeEdge
+            from autopilot.app.realtime import GcGuard, apply_realtime
+            gc_guard = None
+            if not args.no_rt:
+                rt_record = apply_realtime()
+                extra["realtime_settings"] = rt_record.as_dict()
+                gc_guard = GcGuard()
+            edge = RealtimeEdge(endpoint, cfg, wall=WallClock(), gc_guard=gc_guard)
+            if gc_guard is not None:
+                gc_guard.freeze()
+        if args.ready_file is not None:
+            _write_ready_file(args.ready_file, link)
+        logging.getLogger(PROG).info("serving %s in %s (mission of %d waypoints)", link.url,
+                                     "lockstep" if args.lockstep else "real time", len(cfg.mission.waypoints))
+        reason = edge.run(stop, duration_s=args.duration_s, exit_on_complete=args.exit_on_complete,
+                          exit_when_sim_stops=args.exit_when_sim_stops)
+        extra["stop_reason"] = reason
+        status = stop.exit_status if reason == "stop_requested" else 0
+    except KeyboardInterrupt:
+        extra["stop_reason"] = "interrupted"
+        status = 130
+    except Exception as exc:  # the composition root reports any internal fault, then still writes its files
+        logging.getLogger(PROG).exception("internal error: %s", exc)
+        extra["stop_reason"] = f"error: {exc!r}"
+        status = 3
+    finally:
+        try:
+            _write_outputs(args.out, edge, extra)
+        finally:
+            if rt_record is not None:
+                rt_record.close()
+            link.close()
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

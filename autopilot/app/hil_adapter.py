@@ -1,0 +1,309 @@
+"""The autopilot's edge to the HIL link (docs/hil-interface.md): what both modes share.
+
+    state sample (ODOMETRY) -> StateDecoder -> NavInput -> Firmware.offer_input
+    Firmware.write_outputs -> ActuatorCommand -> HIL_ACTUATOR_CONTROLS (time_usec = the sample's stamp)
+    HEARTBEAT at 1 Hz of wall time (and at once when the mode changes)
+
+The edge holds no control logic. It owns the Firmware (built around the pure frame law, with the edge's
+output and telemetry callbacks) and composes the executive's task table from Firmware's task bodies plus
+its own I/O rows, so Firmware itself stays free of I/O. The two drivers are `LockstepEdge`
+(autopilot/app/hil_lockstep.py: one frame per sample stamp) and `RealtimeEdge` (hil_realtime.py: 2 Hz on
+the wall clock, latching the newest sample).
+
+Streams and sessions (contract §9): the first valid sample starts a stream; a sample whose session
+number (reset_counter) differs, or whose stamp is 0 after later stamps of the same session (every
+session's time starts at 0), starts a new stream: the firmware's input history and laws are reset and the
+mission starts again, without a restart of this process. Any other stamp older than the newest one seen
+is a late datagram: ignored and counted as stale. Refused samples are counted by the decoder, by reason.
+
+Link loss (contract §11) is reported as FAILSAFE: HEARTBEAT custom_mode 2, one log line, a counter and an
+event with the wall time, so a test or an operator can see when it was engaged and left.
+"""
+from __future__ import annotations
+
+import logging
+from collections import Counter, deque
+from dataclasses import asdict, dataclass, field
+
+from autopilot.app.frame_log import FrameLog
+from autopilot.executive import Task
+from autopilot.firmware import (BUDGET_CONTROL_US, BUDGET_TELEMETRY_US, BUDGET_WRITE_US, Firmware)
+from autopilot.frame import FrameConfig
+from firmware_iface.codec import MavEndpoint
+from firmware_iface.hil_contract import DEFAULT_SCALING, HEARTBEAT_PERIOD_US, ActuatorScaling
+from firmware_iface.hil_messages import (
+    SIMULATOR_CUSTOM_MODE_LOCKSTEP,
+    AutopilotMode,
+    StateDecoder,
+    actuator_controls_from_command,
+    autopilot_heartbeat,
+    decode_heartbeat,
+    simulator_heartbeat,
+)
+
+log = logging.getLogger("auv-autopilot")
+
+EVENT_LOG_SIZE = 64
+HEARTBEAT_PERIOD_NS = HEARTBEAT_PERIOD_US * 1000
+# What the reference simulator's HEARTBEAT says once it has stopped stepping (MAV_STATE_STANDBY).
+SIM_STOPPED_STATUS = simulator_heartbeat(lockstep=True, running=False).system_status
+
+
+@dataclass
+class EdgeCounters:
+    """What the edge did with the stream (the decoder counts refusals by reason on its own)."""
+
+    samples_valid: int = 0
+    samples_stale: int = 0
+    frames_answered: int = 0
+    duplicates_answered: int = 0
+    samples_not_due: int = 0
+    streams: int = 0
+    new_streams: int = 0
+    answers_sent: int = 0
+    heartbeats_sent: int = 0
+    hil_state_messages: int = 0
+    mode_mismatch: int = 0
+    peer_heartbeats: Counter = field(default_factory=Counter)
+    other_messages: Counter = field(default_factory=Counter)
+
+
+class HilEdge:
+    """Shared part of the two HIL drivers; see the module docstring. Subclasses set `lockstep` and
+    implement `handle_sample`, `answer_stamp_us` and `run`."""
+
+    lockstep: bool = True
+
+    def __init__(self, endpoint: MavEndpoint, cfg: FrameConfig, *, now_ns, perf_ns,
+                 scaling: ActuatorScaling = DEFAULT_SCALING) -> None:
+        self.endpoint = endpoint
+        self.cfg = cfg
+        self.scaling = scaling
+        self._now_ns = now_ns
+        self._perf_ns = perf_ns
+        self.firmware = Firmware(cfg, on_output=self._on_output)
+        self.decoder = StateDecoder()
+        self.counters = EdgeCounters()
+        self.frame_log = FrameLog()
+        self.fs_timeout_ns = int(cfg.params["FS_TIMEOUT_MS"]) * 1_000_000
+        self.session: int | None = None
+        self.last_stamp_us: int | None = None
+        self.last_valid_rx_ns: int | None = None
+        self.last_answer_stamp_us: int | None = None
+        self.mission_complete = False
+        self.mission_complete_t_us: int | None = None
+        self.in_failsafe = False
+        self.failsafe_entries = 0
+        self.failsafe_exits = 0
+        self.sim_stopped_ns: int | None = None
+        self.events: deque = deque(maxlen=EVENT_LOG_SIZE)
+        self._next_heartbeat_ns: int | None = None
+        self._control_ns = 0
+        self._drain_started_ns = 0
+        self._mismatch_logged = False
+        self.busy_ns = Counter()
+
+    # ---- the task table (Firmware's bodies + the edge's I/O rows) -----------------------------------
+    def base_table(self, latch: Task) -> tuple[Task, ...]:
+        """latch (given) -> guidance_control (timed) -> write_outputs -> telemetry (slack)."""
+        fw = self.firmware
+        return (
+            latch,
+            Task("guidance_control", 1, BUDGET_CONTROL_US, self._timed_control),
+            Task("write_outputs", 1, BUDGET_WRITE_US, fw.write_outputs),
+            Task("telemetry", 1, BUDGET_TELEMETRY_US, self._telemetry, slack=True),
+        )
+
+    def _timed_control(self, frame: int, release_ns: int) -> None:
+        p0 = self._perf_ns()
+        self.firmware.guidance_control(frame, release_ns)
+        self._control_ns = self._perf_ns() - p0
+        self.busy_ns["laws"] += self._control_ns
+
+    def _telemetry(self, frame: int, release_ns: int) -> None:
+        info = self.firmware.last_info
+        if info is not None:
+            self.frame_log.append(info, self.firmware.output, self._control_ns / 1000.0,
+                                  t_us=self.last_answer_stamp_us)
+
+    # ---- output --------------------------------------------------------------------------------------
+    def answer_stamp_us(self, firmware_t_us: int) -> int:
+        """The simulator's stamp of the sample the frame used (subclasses map it)."""
+        raise NotImplementedError
+
+    def _on_output(self, cmd, firmware_t_us: int) -> None:
+        """Firmware's write_outputs: report mode changes, then encode and send the frame's answer."""
+        self.observe_failsafe()
+        stamp = self.answer_stamp_us(firmware_t_us)
+        info = self.firmware.last_info
+        if info is not None and info.mission_complete and not self.mission_complete:
+            self.mission_complete = True
+            self.mission_complete_t_us = stamp
+            self._event("mission_complete")
+            log.info("mission complete at sample t = %.2f s", stamp / 1e6)
+            # Before the answer, so that a simulator told to stop on completion learns it at t_k.
+            self.send_heartbeat()
+        p0 = self._perf_ns()
+        msg = actuator_controls_from_command(cmd, stamp, armed=not self.mission_complete,
+                                             lockstep=self.lockstep, scaling=self.scaling)
+        self.endpoint.send(msg)
+        self.busy_ns["encode_send"] += self._perf_ns() - p0
+        self.counters.answers_sent += 1
+        self.last_answer_stamp_us = stamp
+        self.store_answer(stamp, msg)
+
+    def store_answer(self, stamp_us: int, msg) -> None:
+        """Keep the frame's answer (lockstep re-sends it for a duplicate sample)."""
+
+    def mode(self) -> AutopilotMode:
+        if self.last_valid_rx_ns is None:
+            return AutopilotMode.STANDBY
+        if self.mission_complete:
+            return AutopilotMode.COMPLETE
+        if self.in_failsafe:
+            return AutopilotMode.FAILSAFE
+        return AutopilotMode.MISSION
+
+    def send_heartbeat(self) -> None:
+        mode = self.mode()
+        self.endpoint.send(autopilot_heartbeat(mode, armed=mode in (AutopilotMode.MISSION, AutopilotMode.FAILSAFE)))
+        self.counters.heartbeats_sent += 1
+
+    def heartbeat_if_due(self, now_ns: int) -> None:
+        """HEARTBEAT at 1 Hz of wall time (a late one does not cause a burst)."""
+        if self._next_heartbeat_ns is None or now_ns >= self._next_heartbeat_ns:
+            self.send_heartbeat()
+            nxt = (now_ns if self._next_heartbeat_ns is None else self._next_heartbeat_ns) + HEARTBEAT_PERIOD_NS
+            self._next_heartbeat_ns = nxt if nxt > now_ns else now_ns + HEARTBEAT_PERIOD_NS
+
+    # ---- input ---------------------------------------------------------------------------------------
+    def drain(self) -> None:
+        """Read and handle everything the link holds now; never raises for what the peer sends."""
+        p0 = self._drain_started_ns = self._perf_ns()
+        for msg in self.endpoint.poll():
+            kind = msg.get_type()
+            if kind == "ODOMETRY":
+                sample = self.decoder.decode(msg)
+                if sample is not None:
+                    self._on_sample(sample)
+            elif kind == "HEARTBEAT":
+                self._on_heartbeat(msg)
+            elif kind == "HIL_STATE_QUATERNION":
+                self.counters.hil_state_messages += 1
+            else:
+                self.counters.other_messages[kind] += 1
+        self.busy_ns["drain"] += self._perf_ns() - p0
+
+    def _is_new_stream(self, sample) -> bool:
+        if self.session is None or sample.session != self.session:
+            return True
+        return sample.nav.t_us == 0 and (self.last_stamp_us or 0) > 0
+
+    def _on_sample(self, sample) -> None:
+        t_us = sample.nav.t_us
+        if self._is_new_stream(sample):
+            self._start_stream(sample)
+        elif t_us < self.last_stamp_us:
+            self.counters.samples_stale += 1
+            return
+        now = self._now_ns()
+        self.last_valid_rx_ns = now
+        self.last_stamp_us = t_us
+        self.counters.samples_valid += 1
+        if self.lockstep and self.in_failsafe:
+            self._leave_failsafe()
+        self.handle_sample(sample.nav, now)
+
+    def _start_stream(self, sample) -> None:
+        first = self.session is None
+        self.session = sample.session
+        self.last_stamp_us = None
+        self.counters.streams += 1
+        if first:
+            self._event("stream_started", session=sample.session)
+            log.info("state stream started (session %d, t = %.2f s)", sample.session, sample.nav.t_us / 1e6)
+            return
+        self.counters.new_streams += 1
+        self.firmware.reset_session()
+        self.mission_complete = False
+        self.mission_complete_t_us = None
+        self.last_answer_stamp_us = None
+        self.on_new_stream()
+        self._event("new_stream", session=sample.session)
+        log.warning("new simulator stream (session %d, t = %.2f s): mission restarted", sample.session,
+                    sample.nav.t_us / 1e6)
+
+    def on_new_stream(self) -> None:
+        """Subclass hook: forget what belonged to the previous stream."""
+
+    def handle_sample(self, nav, rx_ns: int) -> None:
+        raise NotImplementedError
+
+    def _on_heartbeat(self, msg) -> None:
+        beat, _reason = decode_heartbeat(msg)
+        if beat is None:
+            self.counters.other_messages["HEARTBEAT(malformed)"] += 1
+            return
+        self.counters.peer_heartbeats[beat.role] += 1
+        if beat.role != "simulator":
+            return
+        if beat.system_status == SIM_STOPPED_STATUS:
+            self.sim_stopped_ns = self._now_ns()
+        sim_lockstep = bool(beat.custom_mode & SIMULATOR_CUSTOM_MODE_LOCKSTEP)
+        if sim_lockstep != self.lockstep:
+            self.counters.mode_mismatch += 1
+            if not self._mismatch_logged:
+                self._mismatch_logged = True
+                log.error("mode mismatch: the simulator runs %s but this autopilot %s",
+                          "in lockstep" if sim_lockstep else "in real time",
+                          "in lockstep" if self.lockstep else "in real time")
+
+    # ---- link loss -----------------------------------------------------------------------------------
+    def observe_failsafe(self) -> None:
+        """Called at each frame's output; the real-time driver follows Firmware's stale-input failsafe."""
+
+    def _enter_failsafe(self, silent_ns: int) -> None:
+        self.in_failsafe = True
+        self.failsafe_entries += 1
+        self._event("failsafe_enter", silent_ms=round(silent_ns / 1e6, 1))
+        log.warning("FAILSAFE: no valid state sample for %.2f s (timeout %.2f s): planes neutral, propeller "
+                    "stopped", silent_ns / 1e9, self.fs_timeout_ns / 1e9)
+        self.send_heartbeat()
+
+    def _leave_failsafe(self) -> None:
+        self.in_failsafe = False
+        self.failsafe_exits += 1
+        self._event("failsafe_exit")
+        log.warning("failsafe left: valid state samples again, mission resumed")
+        self.send_heartbeat()
+
+    def _event(self, name: str, **details) -> None:
+        self.events.append({"event": name, "wall_ns": self._now_ns(), "sample_t_us": self.last_stamp_us, **details})
+
+    # ---- reporting -----------------------------------------------------------------------------------
+    def stats(self) -> dict:
+        """Everything autopilot_stats.json holds about the edge (the driver adds its own keys)."""
+        counters = asdict(self.counters)
+        counters["peer_heartbeats"] = dict(self.counters.peer_heartbeats)
+        counters["other_messages"] = dict(self.counters.other_messages)
+        fw = self.firmware
+        return {
+            "mode": "lockstep" if self.lockstep else "realtime",
+            "link": self.endpoint.link.url,
+            "session": self.session,
+            "counters": counters,
+            "state_accepted": self.decoder.counters.accepted,
+            "state_refused": dict(self.decoder.counters.rejected),
+            "state_refused_total": self.decoder.counters.rejected_total,
+            "failsafe": {"entries": self.failsafe_entries, "exits": self.failsafe_exits, "active": self.in_failsafe,
+                         "timeout_ms": self.fs_timeout_ns // 1_000_000,
+                         "firmware_entries": fw.failsafe_entries, "firmware_exits": fw.failsafe_exits},
+            "events": list(self.events),
+            "mission_complete": self.mission_complete,
+            "mission_complete_t_us": self.mission_complete_t_us,
+            "frames_run": fw.frames_run,
+            "frames_logged": len(self.frame_log),
+            "busy_s": {name: round(ns / 1e9, 6) for name, ns in self.busy_ns.items()},
+            "endpoint": self.endpoint.stats(),
+            "params": self.cfg.params.as_dict(),
+        }

@@ -1,0 +1,148 @@
+"""The autopilot's real-time driver (docs/hil-interface.md §10.1): 2 Hz frames on its own wall clock.
+
+The executive runs on `DrainingWallClock`: between frames it waits on the link instead of sleeping
+blind, so samples are decoded as they arrive and the newest valid one is offered to the Firmware
+(older ones are superseded, never queued); the latch task drains once more and latches it, so each frame
+computes on one consistent snapshot. The NavInput offered carries the LOCAL receive time (monotonic µs)
+as its t_us, because Firmware's stale-input failsafe compares it with the frame's release on the same
+clock; the simulator's stamp of the latched sample is kept beside it and goes into the answer's
+time_usec (and the frame log).
+
+Task table: latch_inputs (drain + latch), guidance_control, write_outputs, telemetry (slack),
+heartbeat (every 2nd frame = 1 Hz, slack), housekeeping (every 2nd frame, offset 1: the garbage collector
+runs here, slack). Link loss: Firmware fails safe at the first release at which the latched sample is
+older than FS_TIMEOUT_MS (so within the timeout + one frame) and keeps sending neutral / stopped answers
+with the last valid stamp; the edge reports each change.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+from autopilot.app.hil_adapter import HilEdge
+from autopilot.executive import Executive, Task
+from autopilot.firmware import BUDGET_HOUSEKEEPING_US
+
+# Drains a link whose sleep-time draining missed the last samples; covers decoding a burst.
+BUDGET_DRAIN_LATCH_US = 2_000
+BUDGET_HEARTBEAT_US = 2_000
+STANDBY_WAIT_S = 0.1
+
+
+class DrainingWallClock:
+    """A WallClock whose sleep waits on the link and drains it until `spin_ns` before the target,
+    then spins the rest (so the release is as precise as WallClock's)."""
+
+    def __init__(self, wall, link, drain) -> None:
+        self._wall = wall
+        self._link = link
+        self._drain = drain
+        self.now_ns = wall.now_ns
+        self.perf_ns = wall.perf_ns
+        self.spin_ns = wall.spin_ns
+
+    def sleep_until_ns(self, t_ns: int) -> None:
+        """Return at or just after monotonic `t_ns`, handling link input meanwhile."""
+        now = self.now_ns
+        while True:
+            remaining = t_ns - now()
+            if remaining <= self.spin_ns:
+                break
+            if self._link.wait_readable((remaining - self.spin_ns) / 1e9):
+                self._drain()
+        while now() < t_ns:
+            pass
+
+
+class RealtimeEdge(HilEdge):
+    """Real-time HIL driver; `run(stop)` waits for the stream, then runs the executive on the wall clock."""
+
+    lockstep = False
+
+    def __init__(self, endpoint, cfg, *, wall, gc_guard=None, **kwargs) -> None:
+        super().__init__(endpoint, cfg, now_ns=wall.now_ns, perf_ns=wall.perf_ns, **kwargs)
+        self.wall = wall
+        self.gc_guard = gc_guard
+        self._pending_stamp_us: int | None = None
+        self._latched_stamp_us: int | None = None
+        self.clock = DrainingWallClock(wall, endpoint.link, self.drain)
+        self.executive = Executive(self._table(), self.clock, self.clock,
+                                   period_ns=cfg.frame_period_us * 1000)
+
+    def _table(self) -> tuple[Task, ...]:
+        rows = self.base_table(Task("latch_inputs", 1, BUDGET_DRAIN_LATCH_US, self._drain_and_latch))
+        return rows + (
+            Task("heartbeat", 2, BUDGET_HEARTBEAT_US, self._heartbeat_task, slack=True),
+            Task("housekeeping", 2, BUDGET_HOUSEKEEPING_US, self._housekeeping, offset_frames=1, slack=True),
+        )
+
+    def handle_sample(self, nav, rx_ns: int) -> None:
+        self.firmware.offer_input(dataclasses.replace(nav, t_us=rx_ns // 1000))
+        self._pending_stamp_us = nav.t_us
+
+    def on_new_stream(self) -> None:
+        self._pending_stamp_us = None
+        self._latched_stamp_us = None
+
+    def _drain_and_latch(self, frame: int, release_ns: int) -> None:
+        self.drain()
+        self.firmware.latch_inputs(frame, release_ns)
+        self._latched_stamp_us = self._pending_stamp_us
+
+    def answer_stamp_us(self, firmware_t_us: int) -> int:
+        # Before any sample in this stream there is nothing to answer; 0 is a harmless stamp.
+        return self._latched_stamp_us if self._latched_stamp_us is not None else 0
+
+    def observe_failsafe(self) -> None:
+        fw = self.firmware
+        if fw.in_failsafe and not self.in_failsafe:
+            silent = self.wall.now_ns() - self.last_valid_rx_ns if self.last_valid_rx_ns is not None else 0
+            self._enter_failsafe(silent)
+        elif not fw.in_failsafe and self.in_failsafe:
+            self._leave_failsafe()
+
+    def _heartbeat_task(self, frame: int, release_ns: int) -> None:
+        self.send_heartbeat()
+
+    def _housekeeping(self, frame: int, release_ns: int) -> None:
+        if self.gc_guard is not None:
+            self.gc_guard.collect(frame, release_ns)
+
+    def run(self, stop, *, duration_s: float | None = None, exit_on_complete: bool = False,
+            exit_when_sim_stops: bool = False) -> str:
+        """Wait (STANDBY, heartbeats) for the first valid sample, then run frames on the wall clock until
+        `stop()`, completion (with exit_on_complete), the simulator's stop (with exit_when_sim_stops) or
+        `duration_s` seconds after the first frame."""
+        link = self.endpoint.link
+        while self.last_valid_rx_ns is None:
+            if stop():
+                return "stop_requested"
+            self.heartbeat_if_due(self.wall.now_ns())
+            if link.wait_readable(STANDBY_WAIT_S):
+                self.drain()
+        start = self.wall.now_ns()
+        until = None if duration_s is None else start + int(round(duration_s * 1e9))
+        self.executive.start(start)
+
+        def should_stop() -> bool:
+            return stop() or (exit_on_complete and self.mission_complete) \
+                or (exit_when_sim_stops and self.sim_stopped_ns is not None)
+
+        if self.gc_guard is not None:
+            self.gc_guard.enter_loop()
+        try:
+            self.executive.run(until_ns=until, should_stop=should_stop)
+        finally:
+            if self.gc_guard is not None:
+                self.gc_guard.exit_loop()
+        if stop():
+            return "stop_requested"
+        if self.mission_complete:
+            return "mission_complete"
+        return "simulator_stopped" if self.sim_stopped_ns is not None else "duration"
+
+    def stats(self) -> dict:
+        out = super().stats()
+        out["executive"] = self.executive.stats_snapshot()
+        if self.gc_guard is not None:
+            out["gc"] = self.gc_guard.stats()
+        return out
