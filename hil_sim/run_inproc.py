@@ -88,15 +88,11 @@ def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> 
     sensors = NavSensors(setup.noise)
     frames = FrameLog()
     perf = PerfCounter()
-    compute = {"us": 0.0}
 
     def on_output(cmd, _t_us):
         plant.command(cmd.rudder_rad, cmd.stern_plane_rad, cmd.propeller_rpm)
 
-    def on_frame(info, cmd):
-        frames.append(info, cmd, compute["us"])
-
-    firmware = Firmware(cfg, on_output=on_output, on_frame=on_frame)
+    firmware = Firmware(cfg, on_output=on_output)
     clock = SimClock()
     executive = Executive(firmware.task_table(), clock, perf, period_ns=cfg.frame_period_us * 1000, t0_ns=0)
     steps_per_frame = cfg.frame_period_us // PLANT_DT_US
@@ -110,12 +106,14 @@ def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> 
             firmware.offer_input(sensors.measure(snap))
             clock.set_time_ns(snap.t_us * 1000)
             t_a = perf.perf_ns()
-            executive.tick(snap.t_us * 1000)
-            compute["us"] = (perf.perf_ns() - t_a) / 1000.0
+            ran = executive.tick(snap.t_us * 1000)
+            compute_us = (perf.perf_ns() - t_a) / 1000.0
             info = firmware.last_info
-            if info is not None and info.mission_complete:
-                complete = True
-                break
+            if ran is not None and info is not None:
+                frames.append(info, firmware.output, compute_us)
+                if info.mission_complete:
+                    complete = True
+                    break
         plant.step()
         truth.append(plant.snapshot())
     sim_time_s = plant.step_index * PLANT_DT_S
