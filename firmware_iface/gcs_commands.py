@@ -1,0 +1,150 @@
+"""The command microservice: COMMAND_LONG / COMMAND_INT -> COMMAND_ACK, with no I/O of its own.
+
+Supported (every other command: MAV_RESULT_UNSUPPORTED):
+- MAV_CMD_COMPONENT_ARM_DISARM (400): param1 1 arms, 0 disarms. Arming runs `arm_check()` (a reason
+  refuses it); disarming is always accepted (it stops the vehicle: planes neutral, propeller stopped).
+- MAV_CMD_MISSION_START (300): param1 first item (0: from where the mission stands), param2 last item
+  (0 or the last item: partial missions are not flown). Needs a mission and the vehicle armed.
+- MAV_CMD_DO_SET_MISSION_CURRENT (224): param1 the item to steer to (as MISSION_SET_CURRENT).
+- MAV_CMD_REQUEST_MESSAGE (512) for the messages `message_source(id)` can build (AUTOPILOT_VERSION,
+  HOME_POSITION), and the older MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES (520) and
+  MAV_CMD_GET_HOME_POSITION (410): the ACK, then the message.
+Results: ACCEPTED; DENIED for parameters that can never be accepted (a non-finite value, param1 not 0/1,
+an item outside the mission, a message we cannot send); TEMPORARILY_REJECTED when the vehicle's state
+forbids it now (not armed, no mission, a failed arm check). Every refusal also carries a text note.
+A retransmitted command (confirmation > 0) is handled the same way: every handler is idempotent.
+"""
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Callable
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from firmware_iface.gcs_common import SEVERITY_ERROR, SEVERITY_INFO, TextNote, enum_name, sender
+from firmware_iface.gcs_mission import MissionProtocol
+
+ACCEPTED = mavlink.MAV_RESULT_ACCEPTED
+DENIED = mavlink.MAV_RESULT_DENIED
+TEMPORARILY_REJECTED = mavlink.MAV_RESULT_TEMPORARILY_REJECTED
+UNSUPPORTED = mavlink.MAV_RESULT_UNSUPPORTED
+COMMAND_MESSAGES = frozenset(("COMMAND_LONG", "COMMAND_INT"))
+
+
+def _item(value: float) -> int | None:
+    """A mission item number from a float parameter, or None when it is not a whole number >= 0."""
+    if not math.isfinite(value) or value < 0 or not float(value).is_integer() or value > 0xFFFF:
+        return None
+    return int(value)
+
+
+class CommandHandler:
+    """Arm state and mission start as commanded by the ground station; see the module docstring.
+
+    `message_source(msg_id)` returns the message to send for a REQUEST_MESSAGE, or None if unsupported.
+    """
+
+    def __init__(self, mission: MissionProtocol, *, armed: bool, mission_started: bool,
+                 arm_check: Callable[[], str | None] | None = None,
+                 message_source: Callable[[int], object | None] | None = None) -> None:
+        self.mission = mission
+        self.armed = bool(armed)
+        self.mission_started = bool(mission_started)
+        self.arm_check = arm_check
+        self.message_source = message_source
+        self.counters: Counter = Counter()
+        self.refused: Counter = Counter()
+
+    def handle(self, msg, now_us: int) -> list:
+        """One COMMAND_LONG / COMMAND_INT addressed to us -> COMMAND_ACK (+ notes, + messages)."""
+        command = int(msg.command)
+        params = (float(msg.param1), float(msg.param2), float(msg.param3), float(msg.param4))
+        handler = _COMMANDS.get(command)
+        if handler is None:
+            result, note, extra = UNSUPPORTED, f"command {command} ({enum_name('MAV_CMD', command)}) not supported", []
+        else:
+            result, note, extra = handler(self, params)
+        name = enum_name("MAV_CMD", command)
+        self.counters[name] += 1
+        if result != ACCEPTED:
+            self.refused[f"{name}:{enum_name('MAV_RESULT', result)}"] += 1
+        peer = sender(msg)
+        out: list = [mavlink.MAVLink_command_ack_message(command=command, result=result, progress=0, result_param2=0,
+                                                         target_system=peer[0], target_component=peer[1])]
+        if note is not None:
+            out.append(TextNote(SEVERITY_INFO if result == ACCEPTED else SEVERITY_ERROR, note))
+        return out + extra
+
+    # ---- the commands: (self, params) -> (result, note or None, messages after the ACK) -------------
+    def _arm_disarm(self, p: tuple) -> tuple:
+        if p[0] == 1.0:
+            if self.armed:
+                return ACCEPTED, None, []
+            reason = self.arm_check() if self.arm_check is not None else None
+            if reason is not None:
+                return TEMPORARILY_REJECTED, f"arming refused: {reason}", []
+            self.armed = True
+            return ACCEPTED, "armed", []
+        if p[0] == 0.0:
+            was_armed, self.armed = self.armed, False
+            return ACCEPTED, "disarmed" if was_armed else None, []
+        return DENIED, f"arm/disarm refused: param1 {p[0]!r} must be 1 (arm) or 0 (disarm)", []
+
+    def _mission_start(self, p: tuple) -> tuple:
+        first, last = _item(p[0]), _item(p[1])
+        if first is None or last is None:
+            return DENIED, f"mission start refused: items {p[0]!r}, {p[1]!r} must be whole numbers >= 0", []
+        if self.mission.mission is None:
+            return TEMPORARILY_REJECTED, "mission start refused: no mission", []
+        if not self.armed:
+            return TEMPORARILY_REJECTED, "mission start refused: disarmed, arm first", []
+        last_item = self.mission.item_count - 1
+        if last not in (0, last_item):
+            return DENIED, f"mission start refused: last item {last} (only the whole mission, to item {last_item})", []
+        if first != 0:
+            reason = self.mission.request_current(first)
+            if reason is not None:
+                return DENIED, f"mission start refused: {reason}", []
+        self.mission_started = True
+        return ACCEPTED, "mission started" if first == 0 else f"mission started at item {first}", \
+            [self.mission.mission_current_message()]
+
+    def _set_current(self, p: tuple) -> tuple:
+        seq = _item(p[0])
+        if seq is None:
+            return DENIED, f"set current refused: item {p[0]!r} is not a whole number >= 0", []
+        reason = self.mission.request_current(seq)
+        if reason is not None:
+            return DENIED, f"set current refused: {reason}", []
+        return ACCEPTED, None, [self.mission.mission_current_message()]
+
+    def _send(self, msg_id: int) -> tuple:
+        message = self.message_source(msg_id) if self.message_source is not None else None
+        if message is None:
+            return DENIED, f"message {msg_id} cannot be requested", []
+        return ACCEPTED, None, [message]
+
+    def _request_message(self, p: tuple) -> tuple:
+        msg_id = _item(p[0])
+        if msg_id is None:
+            return DENIED, f"request message refused: id {p[0]!r}", []
+        return self._send(msg_id)
+
+    def _request_capabilities(self, p: tuple) -> tuple:
+        if p[0] != 1.0:
+            return DENIED, "request capabilities refused: param1 must be 1", []
+        return self._send(mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION)
+
+    def _get_home(self, p: tuple) -> tuple:
+        return self._send(mavlink.MAVLINK_MSG_ID_HOME_POSITION)
+
+
+_COMMANDS = {
+    mavlink.MAV_CMD_COMPONENT_ARM_DISARM: CommandHandler._arm_disarm,
+    mavlink.MAV_CMD_MISSION_START: CommandHandler._mission_start,
+    mavlink.MAV_CMD_DO_SET_MISSION_CURRENT: CommandHandler._set_current,
+    mavlink.MAV_CMD_REQUEST_MESSAGE: CommandHandler._request_message,
+    mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: CommandHandler._request_capabilities,
+    mavlink.MAV_CMD_GET_HOME_POSITION: CommandHandler._get_home,
+}

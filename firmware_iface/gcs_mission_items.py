@@ -1,0 +1,190 @@
+"""Mission items on the MAVLink wire <-> the autopilot's Mission (waypoints in NED about home).
+
+Numbering follows QGroundControl and MAVProxy for the mission type: item 0 is home, items 1..N are the
+waypoints, item 1 being the start of the first leg (Mission.waypoints[0]). Home is the vehicle's: the
+origin of its NED frame, given by the HIL contract / mission file at start-up. An uploaded item 0 is
+checked for shape and otherwise ignored (as ArduPilot ignores it), so a ground station that plans with
+a different home cannot move the origin under the navigation; a note says so when they differ.
+
+Accepted for every item: command 16 (MAV_CMD_NAV_WAYPOINT), frames 0 GLOBAL, 3 GLOBAL_RELATIVE_ALT and
+their _INT variants 5, 6 (in either message: MISSION_ITEM_INT carries degE7, MISSION_ITEM float degrees).
+Relative frames: alt is metres above home, depth = -alt. Absolute frames: alt is metres on home's datum,
+depth = home alt - alt. For a waypoint: param1 (hold time) must be 0 (the sequencer does not loiter),
+autocontinue must be 1; param2..4 (acceptance radius, pass radius, yaw; QGC sends NaN for yaw) are not
+used: WP_RADIUS_M applies to every waypoint and the heading comes from the guidance.
+Each refusal is an `ItemFault` with the MAV_MISSION_RESULT code a ground station expects and a text
+naming the item and the field.
+
+Download items are normalised: home in frame 0, waypoints in frame 3 with depth as negative relative
+altitude, param1..4 = 0 — what the vehicle will fly, whatever frame the upload used.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.geo import GeoOrigin, geodetic_to_ned, ned_to_geodetic
+from autopilot.mission import MAX_OFFSET_M, Mission, MissionError
+from firmware_iface.gcs_common import enum_name
+
+CMD_NAV_WAYPOINT = mavlink.MAV_CMD_NAV_WAYPOINT
+ABSOLUTE_FRAMES = (mavlink.MAV_FRAME_GLOBAL, mavlink.MAV_FRAME_GLOBAL_INT)                       # 0, 5
+RELATIVE_FRAMES = (mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)  # 3, 6
+ACCEPTED_FRAMES = ABSOLUTE_FRAMES + RELATIVE_FRAMES
+DEG_E7 = 10_000_000
+HOME_MISMATCH_NOTE_M = 1.0      # an uploaded home farther than this from the vehicle's gets a note
+
+MISSION_ACCEPTED = mavlink.MAV_MISSION_ACCEPTED
+MISSION_INVALID = mavlink.MAV_MISSION_INVALID
+MISSION_UNSUPPORTED = mavlink.MAV_MISSION_UNSUPPORTED
+MISSION_UNSUPPORTED_FRAME = mavlink.MAV_MISSION_UNSUPPORTED_FRAME
+MISSION_INVALID_PARAM1 = mavlink.MAV_MISSION_INVALID_PARAM1
+MISSION_INVALID_X = mavlink.MAV_MISSION_INVALID_PARAM5_X
+MISSION_INVALID_Y = mavlink.MAV_MISSION_INVALID_PARAM6_Y
+MISSION_INVALID_Z = mavlink.MAV_MISSION_INVALID_PARAM7
+
+
+@dataclass(frozen=True, slots=True)
+class WireItem:
+    """One mission item as numbers, whichever message carried it: lat/lon in degrees, alt in metres."""
+
+    seq: int
+    frame: int
+    command: int
+    current: int
+    autocontinue: int
+    param1: float
+    param2: float
+    param3: float
+    param4: float
+    lat_deg: float
+    lon_deg: float
+    alt_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class ItemFault:
+    """Why an item or a mission is refused: the MISSION_ACK code and a text naming the bad thing."""
+
+    code: int
+    text: str
+
+
+def wire_item(msg) -> WireItem:
+    """WireItem of a MISSION_ITEM_INT (x, y in degE7) or a legacy MISSION_ITEM (x, y in degrees)."""
+    scale = 1.0 / DEG_E7 if msg.get_type() == "MISSION_ITEM_INT" else 1.0
+    return WireItem(seq=int(msg.seq), frame=int(msg.frame), command=int(msg.command), current=int(msg.current),
+                    autocontinue=int(msg.autocontinue), param1=float(msg.param1), param2=float(msg.param2),
+                    param3=float(msg.param3), param4=float(msg.param4), lat_deg=float(msg.x) * scale,
+                    lon_deg=float(msg.y) * scale, alt_m=float(msg.z))
+
+
+def _frame_text(frame: int) -> str:
+    return f"frame {frame} ({enum_name('MAV_FRAME', frame)})"
+
+
+def _shape_fault(item: WireItem) -> ItemFault | None:
+    """Checks shared by home and waypoints: command, frame, finite and in-range coordinates."""
+    name = f"item {item.seq}"
+    if item.command != CMD_NAV_WAYPOINT:
+        return ItemFault(MISSION_UNSUPPORTED, f"{name}: command {item.command} ({enum_name('MAV_CMD', item.command)})"
+                                              f" not supported, only 16 NAV_WAYPOINT")
+    if item.frame not in ACCEPTED_FRAMES:
+        return ItemFault(MISSION_UNSUPPORTED_FRAME, f"{name}: {_frame_text(item.frame)} not supported, "
+                                                    "only 0, 3, 5, 6 (global)")
+    if not (math.isfinite(item.lat_deg) and -90.0 <= item.lat_deg <= 90.0):
+        return ItemFault(MISSION_INVALID_X, f"{name}: latitude {item.lat_deg!r} is not a finite value in [-90, 90]")
+    if not (math.isfinite(item.lon_deg) and -180.0 <= item.lon_deg <= 180.0):
+        return ItemFault(MISSION_INVALID_Y, f"{name}: longitude {item.lon_deg!r} is not a finite value in "
+                                            "[-180, 180]")
+    if not math.isfinite(item.alt_m):
+        return ItemFault(MISSION_INVALID_Z, f"{name}: altitude {item.alt_m!r} is not finite")
+    return None
+
+
+def check_home_item(item: WireItem, home: GeoOrigin) -> tuple[ItemFault | None, str | None]:
+    """(fault, note) for an uploaded item 0: a fault refuses the upload; a note (position differs from
+    the vehicle's home, which stays the origin) is for the operator."""
+    fault = _shape_fault(item)
+    if fault is not None:
+        return fault, None
+    north, east, _ = geodetic_to_ned(home, item.lat_deg, item.lon_deg, home.alt_m)
+    if math.hypot(north, east) > HOME_MISMATCH_NOTE_M:
+        return None, (f"item 0 (home) is {math.hypot(north, east):.0f} m from the vehicle's home; "
+                      f"waypoints are placed about the vehicle's home")
+    return None, None
+
+
+def waypoint_from_item(item: WireItem, home: GeoOrigin) -> tuple[tuple | None, ItemFault | None]:
+    """((north_m, east_m, depth_m), None) for an acceptable waypoint item (seq >= 1), else (None, fault)."""
+    fault = _shape_fault(item)
+    if fault is not None:
+        return None, fault
+    name = f"item {item.seq}"
+    if item.param1 != 0.0:
+        return None, ItemFault(MISSION_INVALID_PARAM1, f"{name}: param1 (hold time) {item.param1!r} s not "
+                                                       "supported, must be 0")
+    if item.autocontinue != 1:
+        return None, ItemFault(MISSION_INVALID, f"{name}: autocontinue {item.autocontinue} not supported, must be 1")
+    alt_on_datum_m = item.alt_m + home.alt_m if item.frame in RELATIVE_FRAMES else item.alt_m
+    north, east, depth = geodetic_to_ned(home, item.lat_deg, item.lon_deg, alt_on_datum_m)
+    if abs(north) > MAX_OFFSET_M:
+        return None, ItemFault(MISSION_INVALID_X, f"{name}: {north:.0f} m north of home, beyond {MAX_OFFSET_M:.0f} m")
+    if abs(east) > MAX_OFFSET_M:
+        return None, ItemFault(MISSION_INVALID_Y, f"{name}: {east:.0f} m east of home, beyond {MAX_OFFSET_M:.0f} m")
+    if depth < 0.0:
+        return None, ItemFault(MISSION_INVALID_Z, f"{name}: depth {depth:.2f} m is above the surface "
+                                                  "(altitude must be <= 0 relative to home)")
+    if depth > MAX_OFFSET_M:
+        return None, ItemFault(MISSION_INVALID_Z, f"{name}: depth {depth:.0f} m beyond {MAX_OFFSET_M:.0f} m")
+    return (north, east, depth), None
+
+
+def mission_from_points(points: list) -> tuple[Mission | None, ItemFault | None]:
+    """The validated Mission for the waypoints of items 1..N, or the fault (zero-length or too steep
+    legs, too few waypoints) as MAV_MISSION_INVALID, its text in item numbers."""
+    try:
+        return Mission.from_points(points), None
+    except MissionError as exc:
+        return None, ItemFault(MISSION_INVALID, _in_items(str(exc)))
+
+
+def _in_items(text: str) -> str:
+    """A Mission error (waypoint numbers from 0) in the ground station's item numbers (home = 0)."""
+    return re.sub(r"waypoints? (\d+)(?: -> (\d+))?",
+                  lambda m: f"item {int(m[1]) + 1}" + (f" -> {int(m[2]) + 1}" if m[2] else ""), text)
+
+
+def home_item(home: GeoOrigin) -> WireItem:
+    """Item 0 as the vehicle reports it: home in frame 0 (altitude on its datum)."""
+    return WireItem(seq=0, frame=mavlink.MAV_FRAME_GLOBAL, command=CMD_NAV_WAYPOINT, current=1, autocontinue=1,
+                    param1=0.0, param2=0.0, param3=0.0, param4=0.0, lat_deg=home.lat_deg, lon_deg=home.lon_deg,
+                    alt_m=home.alt_m)
+
+
+def items_of_mission(mission: Mission | None, home: GeoOrigin) -> tuple:
+    """Every item a download returns: home, then each waypoint in frame 3 (alt = -depth)."""
+    items = [home_item(home)]
+    if mission is None:
+        return tuple(items)
+    for seq, wp in enumerate(mission.waypoints, start=1):
+        lat, lon, alt = ned_to_geodetic(home, wp.north_m, wp.east_m, wp.depth_m)
+        items.append(WireItem(seq=seq, frame=mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, command=CMD_NAV_WAYPOINT,
+                              current=0, autocontinue=1, param1=0.0, param2=0.0, param3=0.0, param4=0.0,
+                              lat_deg=lat, lon_deg=lon, alt_m=alt - home.alt_m))
+    return tuple(items)
+
+
+def item_message(item: WireItem, target: tuple[int, int], as_int: bool):
+    """MISSION_ITEM_INT (degE7, rounded) or legacy MISSION_ITEM (float degrees) for `item`, to `target`."""
+    fields = dict(target_system=target[0], target_component=target[1], seq=item.seq, frame=item.frame,
+                  command=item.command, current=item.current, autocontinue=item.autocontinue,
+                  param1=item.param1, param2=item.param2, param3=item.param3, param4=item.param4,
+                  z=item.alt_m, mission_type=mavlink.MAV_MISSION_TYPE_MISSION)
+    if as_int:
+        return mavlink.MAVLink_mission_item_int_message(x=round(item.lat_deg * DEG_E7), y=round(item.lon_deg * DEG_E7),
+                                                        **fields)
+    return mavlink.MAVLink_mission_item_message(x=item.lat_deg, y=item.lon_deg, **fields)
