@@ -179,10 +179,31 @@ def _active_leg(cfg: FrameConfig, seq: SequencerState) -> LegGeometry:
     return cfg.hold_leg if seq.mission_complete else cfg.legs[seq.leg_index]
 
 
-def frame_step(cfg: FrameConfig, state: FrameState, nav: NavInput):
-    """One control frame. Returns (ActuatorCommand, FrameState, FrameInfo)."""
+@dataclass(frozen=True)
+class GuidanceResult:
+    """The first half of a frame (sequencer, track errors, guidance), handed to the control half."""
+
+    nav: NavInput
+    numbers: tuple  # the NavInput's fields in the frame's arithmetic (_NAV_FIELDS order)
+    leg: LegGeometry
+    err: object
+    seq: SequencerState
+    seq_info: object
+    guid_h: GuidanceState
+    guid_v: GuidanceState
+    gh_info: object
+    gv_info: object
+    psi_corr: object
+    theta_corr: object
+    psi_com: object
+    theta_com: object
+
+
+def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> GuidanceResult:
+    """Guidance half of a frame: waypoint sequencing, track errors d1/d2, psi_com and theta_com."""
     ar = cfg.ar
-    north, east, depth, _roll, pitch, heading, u, v, w, _p, q, r = _nav_numbers(ar, nav)
+    numbers = _nav_numbers(ar, nav)
+    north, east, depth = numbers[0], numbers[1], numbers[2]
 
     leg = _active_leg(cfg, state.seq)
     err = track_errors(leg, north, east, depth)
@@ -198,6 +219,23 @@ def frame_step(cfg: FrameConfig, state: FrameState, nav: NavInput):
     theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, err.d2_m)
     psi_com = wrap_pi(ar, leg.psi0_rad - psi_corr)
     theta_com = leg.theta0_rad - theta_corr
+    return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,
+                          psi_corr, theta_corr, psi_com, theta_com)
+
+
+def frame_step(cfg: FrameConfig, state: FrameState, nav: NavInput):
+    """One control frame: frame_guidance then frame_control. Returns (ActuatorCommand, FrameState, FrameInfo)."""
+    return frame_control(cfg, state, frame_guidance(cfg, state, nav))
+
+
+def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
+    """Control half of a frame: SMC heading and pitch, speed. Returns (ActuatorCommand, FrameState, FrameInfo)."""
+    ar = cfg.ar
+    nav = g.nav
+    north, east, depth, _roll, pitch, heading, u, v, w, _p, q, r = g.numbers
+    leg, err, seq, seq_info = g.leg, g.err, g.seq, g.seq_info
+    guid_h, guid_v, gh_info, gv_info = g.guid_h, g.guid_v, g.gh_info, g.gv_info
+    psi_corr, theta_corr, psi_com, theta_com = g.psi_corr, g.theta_corr, g.psi_com, g.theta_com
 
     rudder, smc_h_info = smc_heading_step(cfg.smc_h, wrap_pi(ar, heading), psi_com, v, r)
     stern, smc_p, smc_p_info = smc_pitch_step(cfg.smc_p, state.smc_p, pitch, theta_com, w, q)
