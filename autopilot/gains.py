@@ -70,14 +70,20 @@ def load_gains(name_or_path) -> Gains:
     if not path.is_file():
         known = ", ".join(available_gains()) or "none"
         raise GainsError(f"gains {text_arg!r}: no such file {path} (shipped gains: {known})")
-    return parse_gains(path.read_text(encoding="utf-8"), origin=str(path))
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise GainsError(f"gains {path}: cannot read the file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise GainsError(f"gains {path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    return parse_gains(text, origin=str(path))
 
 
 def parse_gains(text: str, origin: str = "<text>") -> Gains:
     """Validate gains TOML text; `origin` names it in error messages."""
     try:
         doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
+    except ValueError as exc:   # TOMLDecodeError, or an integer of more than 4300 digits
         raise GainsError(f"gains {origin}: not valid TOML: {exc}") from None
     _check_keys(origin, "", doc, required=("meta", "heading", "pitch"), optional=())
     return Gains(
@@ -102,7 +108,10 @@ def _check_keys(origin: str, prefix: str, table, required, optional) -> None:
 def _number(origin: str, key: str, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise GainsError(f"gains {origin}: '{key}' must be a number, got {value!r}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:   # a TOML integer beyond any float
+        raise GainsError(f"gains {origin}: '{key}' must be finite, got an integer too large for a float") from None
     if not math.isfinite(value):
         raise GainsError(f"gains {origin}: '{key}' must be finite, got {value!r}")
     return value

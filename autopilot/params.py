@@ -94,7 +94,10 @@ def check_value(name: str, value) -> float | int:
     d = param_def(name)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParamError(f"parameter {name}: value must be a number, got {value!r}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:
+        raise ParamError(f"parameter {name}: value {value!r} is too large to be a number") from None
     if not math.isfinite(value):
         raise ParamError(f"parameter {name}: value {value!r} is not finite")
     if not d.min <= value <= d.max:

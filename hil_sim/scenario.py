@@ -46,6 +46,13 @@ class Scenario:
     current_vertical_m_s: float
 
 
+def _finite(value) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:   # a TOML integer beyond any float
+        return False
+
+
 def _check_table(table: dict, section: str, path: Path) -> None:
     schema = _SCHEMA[section]
     where = f"{path}: " + (f"[{section}] " if section else "")
@@ -57,8 +64,9 @@ def _check_table(table: dict, section: str, path: Path) -> None:
             raise ScenarioError(f"{where}missing key '{key}'")
         value = table[key]
         if kind is float:
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ScenarioError(f"{where}'{key}' must be a finite number, got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
+                shown = "an integer too large for a float" if isinstance(value, int) else repr(value)
+                raise ScenarioError(f"{where}'{key}' must be a finite number, got {shown}")
         elif not isinstance(value, kind):
             raise ScenarioError(f"{where}'{key}' must be a {kind.__name__}, got {value!r}")
 
@@ -80,14 +88,21 @@ def load_scenario(name_or_path: str) -> Scenario:
     if not path.exists():
         raise ScenarioError(f"no scenario '{name_or_path}' (known: {', '.join(available_scenarios())})")
     try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from exc
+        text = path.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    try:
+        data = tomllib.loads(text)
+    except ValueError as exc:   # TOMLDecodeError, or an integer of more than 4300 digits
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     _check_table(data, "", path)
     for section in ("home", "start", "current"):
         _check_table(data[section], section, path)
-    if data["speed_command_m_s"] <= 0 or data["time_limit_s"] <= 0:
-        raise ScenarioError(f"{path}: speed_command_m_s and time_limit_s must be positive")
+    for key in ("speed_command_m_s", "time_limit_s"):
+        if data[key] <= 0:
+            raise ScenarioError(f"{path}: '{key}' must be positive, got {data[key]!r}")
     if data["current"]["speed_kn"] < 0:
         raise ScenarioError(f"{path}: [current] 'speed_kn' must not be negative")
     mission = (path.parent / data["mission"]).resolve()

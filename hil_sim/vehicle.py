@@ -35,6 +35,10 @@ COEFFICIENT_GROUPS: Mapping[str, tuple[str, ...]] = MappingProxyType({
           "Nr|r|", "Nv|r|", "Nv|v|"),
 })
 
+# No physical quantity of a vehicle file comes near this; larger values only overflow the model
+# (L**5 scaling, the mass matrix) into inf or NaN, so they are refused by key instead.
+MAX_MAGNITUDE = 1e12
+
 _SECTIONS = ("vehicle", "sources", "particulars", "crossflow", "propeller", "actuators", "coefficients")
 _INERTIA_KEYS = ("Ix", "Iy", "Iz", "Ixy", "Iyz", "Ixz")
 
@@ -122,7 +126,7 @@ def load_vehicle(name_or_path: str | Path) -> Vehicle:
                                f"shipped vehicles: {known}") from exc
     try:
         data = tomllib.loads(raw.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except (ValueError, UnicodeDecodeError) as exc:   # TOMLDecodeError, or an integer of > 4300 digits
         raise VehicleFileError(f"{path}: not valid TOML: {exc}") from exc
     return _build(_Reader(path), data)
 
@@ -162,9 +166,15 @@ class _Reader:
         value = table[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(where, key, f"must be a number, got {type(value).__name__} {value!r}")
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:   # a TOML integer beyond any float
+            raise self.fail(where, key, f"must be within +-{MAX_MAGNITUDE:g}, got an integer too large for a "
+                                        "float") from None
         if not math.isfinite(value):
             raise self.fail(where, key, f"must be finite, got {value!r}")
+        if abs(value) > MAX_MAGNITUDE:
+            raise self.fail(where, key, f"must be within +-{MAX_MAGNITUDE:g}, got {value!r}")
         if positive and not value > 0.0:
             raise self.fail(where, key, f"must be > 0, got {value!r}")
         if non_negative and value < 0.0:
@@ -234,11 +244,19 @@ def _build(rd: _Reader, data: Mapping) -> Vehicle:
     coeff, coeff_sources, coeff_notes = _coefficients(rd, rd.table(data, "coefficients", "top level"), sources)
 
     mass_kg = weight_n / g
-    mm = mass_matrix(length_m, rho, mass_kg, cg_m, inertia, coeff)
-    sym_eig = np.linalg.eigvalsh(0.5 * (mm + mm.T))
-    if not np.all(sym_eig > 0.0):
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise"):
+            mm = mass_matrix(length_m, rho, mass_kg, cg_m, inertia, coeff)
+            sym_eig = np.linalg.eigvalsh(0.5 * (mm + mm.T))
+            positive_definite = bool(np.all(sym_eig > 0.0))
+            inv = np.linalg.inv(mm) if positive_definite else None
+    except (ArithmeticError, np.linalg.LinAlgError) as exc:
+        raise rd.fail("particulars", None, f"the mass matrix (rigid body + added mass) cannot be built from "
+                                           f"these values: {exc}") from None
+    if not positive_definite:
         raise rd.fail("particulars", None, "the mass matrix (rigid body + added mass) is not positive definite")
-    inv = np.linalg.inv(mm)
+    if not (np.all(np.isfinite(mm)) and np.all(np.isfinite(inv))):
+        raise rd.fail("particulars", None, "the mass matrix (rigid body + added mass) or its inverse is not finite")
     mm.setflags(write=False)
     inv.setflags(write=False)
 

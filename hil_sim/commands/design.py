@@ -29,6 +29,9 @@ def run(args: argparse.Namespace) -> int:
 
     if not 0.3 <= args.u0 <= 3.0:
         raise CommandLineError(f"--u0 {args.u0}: the design speed must be between 0.3 and 3.0 m/s")
+    if args.out is not None and (args.out.is_dir() or not args.out.parent.is_dir()):
+        why = "is a directory" if args.out.is_dir() else f"{args.out.parent} is not an existing folder"
+        raise CommandLineError(f"--out {args.out}: cannot write the gains file there ({why})")
     try:
         vehicle = load_vehicle(args.vehicle)
     except (VehicleFileError, FileNotFoundError) as exc:
@@ -51,7 +54,10 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         text = render_gains_toml(vehicle.name, args.u0, result.heading, result.pitch,
                                  source=f"auv-hil design --vehicle {vehicle.name} --u0 {args.u0}")
-        args.out.write_text(text)
+        try:
+            args.out.write_text(text)
+        except OSError as exc:
+            raise CommandLineError(f"--out {args.out}: cannot write the gains file ({exc.strerror})") from None
         report["written"] = str(args.out)
     if args.json:
         print(json.dumps(report, indent=2))
