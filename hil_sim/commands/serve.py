@@ -69,6 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="test option: fall silent (send nothing) at this simulated time")
     p.add_argument("--mute-for-s", type=float, default=0.0, metavar="S",
                    help="... for this long: simulated s in real time, wall s in lockstep")
+    p.add_argument("--fault", metavar="SPEC", default=None,
+                   help="inject faults on the HIL link, e.g. loss=0.1,dup=0.02,reorder=0.02,delay-ms=50,"
+                        "jitter-ms=20,corrupt=0.01,seed=7 (docs/faults.md)")
     p.add_argument("--session", type=int, metavar="N", help="session number 0..255 (default random)")
     p.add_argument("--parent-pid", type=int, metavar="PID", help="exit when this parent process dies")
     p.add_argument("--no-rt", action="store_true",
@@ -159,12 +162,18 @@ def run(args: argparse.Namespace) -> int:
     from autopilot.app.process_control import StopFlag, die_with_parent
     from firmware_iface.codec import MavEndpoint
     from firmware_iface.hil_contract import SIMULATOR_COMPONENT_ID, SIMULATOR_SYSTEM_ID
+    from firmware_iface.fault_injection import FaultSpec, wrap_link
     from firmware_iface.links import LinkOpenError, open_link
     from hil_sim.server import LockstepTimeout, SimServer
     from hil_sim.tlog import TlogWriter
 
+    if args.fault:
+        try:
+            FaultSpec.parse(args.fault)
+        except ValueError as exc:
+            raise CommandLineError(f"--fault: {exc}") from exc
     try:
-        link = open_link(args.link)
+        link = wrap_link(open_link(args.link), args.fault)
     except (ValueError, LinkOpenError) as exc:
         raise CommandLineError(str(exc)) from exc
     # Only now: a command-line error must not have touched the signal handlers of the caller's process.
@@ -203,6 +212,8 @@ def run(args: argparse.Namespace) -> int:
     finally:
         try:
             if server is not None and args.out is not None:
+                if hasattr(link, "fault_stats"):
+                    server.extra["link_faults"] = link.fault_stats()
                 server.write_outputs(args.out)
         finally:
             if tlog is not None:
