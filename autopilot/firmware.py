@@ -13,13 +13,22 @@ the actuators behind it, hold their last value.
 Failsafe: when the latched sample is older than FS_TIMEOUT_MS at the frame's release, or there is none,
 the frame does not run the laws and commands the failsafe output (planes neutral, propeller stopped); the
 laws' state is kept, and control resumes from it with the next fresh sample. Entries and exits are counted.
+
+Arming (set by the ground-station wiring, autopilot/app/gcs_link.py; True by default, which is how the
+bench flies without a ground station): a disarmed frame does not run the laws either and commands the
+same neutral / stopped output; the laws' state is kept, and the first armed frame resumes from it.
+Between frames the wiring may swap the FrameConfig as a whole (`reconfigure`) or steer the sequencer to a
+leg (`steer_to_leg`); neither is ever called from inside a frame.
 """
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 from autopilot.executive import Task
 from autopilot.frame import FrameConfig, frame_step, initial_frame_state
+from autopilot.guidance import initial_guidance_state
+from autopilot.waypoints import SequencerState
 from autopilot.records import NEUTRAL_STOP, ActuatorCommand, NavInput
 
 # Time budgets (µs) per task, from the frame compute measured on this machine with margin (see
@@ -53,6 +62,9 @@ class Firmware:
         self.failsafe_entries = 0
         self.failsafe_exits = 0
         self.frames_run = 0
+        self.armed = True
+        self.disarmed_frames = 0
+        self.reconfigurations = 0
 
     # ---- driver side (any time) ----
     def offer_input(self, nav: NavInput) -> None:
@@ -64,6 +76,31 @@ class Firmware:
         self._pending = None
         self._latched = None
         self.state = initial_frame_state(self.cfg)
+
+    @property
+    def latched(self) -> NavInput | None:
+        """The sample the last frame latched (None before the first)."""
+        return self._latched
+
+    # ---- between frames (the ground-station wiring) ----
+    def reconfigure(self, cfg: FrameConfig, restart: bool) -> None:
+        """Swap the FrameConfig as a whole. restart: a new mission, so the sequencer starts at leg 0 and
+        every law starts from its initial state; otherwise (new parameters, same mission) the laws' state
+        and the sequencer's position are kept and the next frame computes with the new constants."""
+        self.cfg = cfg
+        self._fs_timeout_us = int(cfg.params["FS_TIMEOUT_MS"]) * 1000
+        if restart:
+            self.state = initial_frame_state(cfg)
+        self.reconfigurations += 1
+
+    def steer_to_leg(self, leg_index: int) -> None:
+        """Make `leg_index` the active leg (a ground station's set-current): guidance starts it from a
+        fresh state, as after a capture; the pitch trim and the speed integrator are kept."""
+        if not 0 <= leg_index < len(self.cfg.legs):
+            raise ValueError(f"leg {leg_index} is not a leg of the mission (0..{len(self.cfg.legs) - 1})")
+        self.state = replace(self.state, seq=SequencerState(leg_index=leg_index, mission_complete=False),
+                             guid_h=initial_guidance_state(self.cfg.guid_h),
+                             guid_v=initial_guidance_state(self.cfg.guid_v))
 
     # ---- task bodies: fn(frame_index, release_ns) ----
     def latch_inputs(self, frame: int, release_ns: int) -> None:
@@ -84,6 +121,12 @@ class Firmware:
         if self.in_failsafe:
             self.in_failsafe = False
             self.failsafe_exits += 1
+        if not self.armed:
+            self._cmd = NEUTRAL_STOP
+            self._cmd_t_us = nav.t_us
+            self.last_info = None
+            self.disarmed_frames += 1
+            return
         cmd, self.state, info = frame_step(self.cfg, self.state, nav)
         self._cmd = cmd
         self._cmd_t_us = nav.t_us

@@ -160,6 +160,17 @@ class MissionProtocol:
         update, self._update = self._update, None
         return update
 
+    def restore(self, mission: Mission | None) -> None:
+        """Put `mission` back in force without handing it to the autopilot (it still flies it): the
+        autopilot refused the update it took."""
+        self._mission = mission
+        self._items = items_of_mission(mission, self.home)
+        self._update = None
+        self._leg_request = None
+        self._current_item = 2 if mission is not None else 0
+        self._complete = False
+        self.counters["restored"] += 1
+
     def take_leg_request(self) -> int | None:
         """The leg index a MISSION_SET_CURRENT / DO_SET_MISSION_CURRENT / MISSION_START asked for."""
         leg, self._leg_request = self._leg_request, None

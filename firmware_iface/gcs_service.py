@@ -7,13 +7,15 @@
         update = service.take_mission_change()                    # MissionUpdate | None (mission None = cleared)
         leg = service.take_leg_request()                          # int | None: steer the sequencer to this leg
         service.publish(now_us, nav, info, cmd, timing)           # telemetry at the rates of RATE_TABLE
+    if the autopilot cannot take a change: set_params(in_force), restore_mission(in_force, reason)
     events: notify_waypoint_reached(info.reached_index), notify_failsafe(on, reason), notify_mode(mode),
             statustext(severity, text)
     state:  armed, mission_started, params, mission, stats()
 
-`now_us` is the wall clock (monotonic µs) in every mode: the ground station's timeouts and the telemetry
-rates are wall time, so a lockstep run 100x faster than real time sends telemetry at the table's rates
-(sampling its frames) instead of 100x as much. The service never blocks and never raises for anything
+`now_us` is the clock of the telemetry rates: the wall clock (monotonic µs) in real time; a lockstep
+autopilot passes its sample time (so a run 100x faster than real time streams every frame's telemetry,
+100x as much per wall second), and then gives `poll` the wall clock as `protocol_us` for the protocols'
+timeouts, because the ground station answers in wall time. The service never blocks and never raises for anything
 the peer sends: a handler fault is counted (`handler_exceptions`) and the message dropped.
 
 Identity: the endpoint's system and component ids (the autopilot's, 1/1). Mission, parameter and command
@@ -134,16 +136,28 @@ class GcsService:
         """The autopilot's own parameter set replaces the service's (and ground stations are told)."""
         self._emit(self.parameters.set_params(params))
 
+    def restore_mission(self, mission: Mission | None, reason: str) -> None:
+        """The autopilot could not take the mission handed over: `mission` (the one it still flies) is in
+        force again, for downloads too, and the operator is told why (a STATUSTEXT)."""
+        self.missions.restore(mission)
+        self._flying = mission
+        self._emit([TextNote(SEVERITY_CRITICAL, f"mission not taken: {reason}; previous mission kept")])
+
     # ---- per frame -------------------------------------------------------------------------------
-    def poll(self, now_us: int) -> int:
+    def poll(self, now_us: int, protocol_us: int | None = None) -> int:
         """Drain the ground-station link, run the protocols, send replies and due housekeeping
-        messages (HEARTBEAT, SYS_STATUS, MISSION_CURRENT, HOME_POSITION). Returns messages handled."""
+        messages (HEARTBEAT, SYS_STATUS, MISSION_CURRENT, HOME_POSITION). Returns messages handled.
+
+        protocol_us: the clock of the protocols' timeouts (re-requests, abandoned transfers), when it is
+        not `now_us`: a lockstep autopilot passes its sample time as now_us (telemetry follows the frames)
+        and the wall clock here, because the ground station at the other end answers in wall time."""
         self._clock(now_us)
+        proto_us = now_us if protocol_us is None else protocol_us
         messages = self.endpoint.poll()
         for msg in messages:
-            self._dispatch(msg, now_us)
-        self._emit(self.missions.tick(now_us))
-        self._emit(self.parameters.tick(now_us))
+            self._dispatch(msg, proto_us)
+        self._emit(self.missions.tick(proto_us))
+        self._emit(self.parameters.tick(proto_us))
         self._housekeeping(now_us)
         return len(messages)
 

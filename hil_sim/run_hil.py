@@ -48,7 +48,7 @@ AUTOPILOT_EXIT_GRACE_S = 3.0
 SIM_EXIT_GRACE_S = 2.0
 POLL_S = 0.01
 RESULT_FILES = ("truth.csv", "frames.csv", "sim_stats.json", "autopilot_stats.json", "hil_sim.tlog",
-                "hil_processes.json", "hil_run.json", "autopilot_ready.json")
+                "hil_processes.json", "hil_run.json", "autopilot_ready.json", "gcs.tlog", "autopilot_hil.tlog")
 
 
 def _noise_args(noise) -> list[str]:
@@ -96,7 +96,7 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
                     out_dir: Path | None = None, realtime: bool = False, *, duration_s: float | None = None,
                     scenario_ref: str | None = None, sim_args: tuple[str, ...] = (),
                     autopilot_args: tuple[str, ...] = (), run_timeout_s: float | None = None,
-                    python: str | None = None) -> RunRecord:
+                    python: str | None = None, gcs: str = "none") -> RunRecord:
     """Fly `scenario` with auv-sim and auv-autopilot as child processes over `link` ("udp" | "pty").
 
     realtime: both sides on the wall clock (the run lasts the simulated time); default lockstep.
@@ -104,6 +104,8 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
     scenario_ref: the name or .toml path the simulator loads (default scenario.name).
     sim_args / autopilot_args: extra command-line options for each child (tests: --mute-at-s ...).
     run_timeout_s: wall-clock limit of the whole run (default: generous, from the mode and duration).
+    gcs: the autopilot's --gcs URL; default "none", so a bench run talks to no ground station unless asked
+    (a --gcs in autopilot_args wins: it comes later on the command line).
     Returns the RunRecord (link_stats filled from both sides); HilRunError if a side failed or timed out.
     """
     if link not in LINKS:
@@ -137,7 +139,8 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
                    str(scenario.mission_path), "--gains", setup.gains, "--arith", setup.arith, mode,
                    "--out", str(out_dir), "--ready-file", str(ready_path),
                    "--exit-on-complete", "--exit-when-sim-stops",
-                   "--parent-pid", str(os.getpid()), "--param", f"SPD_CRUISE_M_S={scenario.speed_command_m_s!r}"]
+                   "--parent-pid", str(os.getpid()), "--param", f"SPD_CRUISE_M_S={scenario.speed_command_m_s!r}",
+                   "--gcs", gcs]
         for name, value in setup.param_overrides:
             ap_argv += ["--param", f"{name}={value!r}"]
         ap_argv += list(autopilot_args)
@@ -229,8 +232,10 @@ def _write_json(path: Path, data: dict) -> None:
 def _load_record(out_dir: Path, scenario, setup, link, params, mission_file, realtime, cable_counters) -> RunRecord:
     sim = _read_json(out_dir / "sim_stats.json")
     ap = _read_json(out_dir / "autopilot_stats.json")
-    if ap["params"] != params.as_dict():
-        changed = sorted(k for k, v in params.as_dict().items() if ap["params"].get(k) != v)
+    # The parameters the autopilot started with (a ground station may have changed them during the run:
+    # autopilot_stats.json's "params" holds the set in force at the end).
+    if ap["params_initial"] != params.as_dict():
+        changed = sorted(k for k, v in params.as_dict().items() if ap["params_initial"].get(k) != v)
         raise HilRunError(f"the autopilot flew other parameters than this run's: {changed}")
     try:
         truth = TruthLog.from_csv(out_dir / "truth.csv")

@@ -2,13 +2,18 @@
 
     auv-autopilot --link udpin:127.0.0.1:14560 --mission hil_sim/scenarios/paper.waypoints
                   [--lockstep | --realtime] [--gains NAME] [--arith float|fixed] [--param NAME=VALUE ...]
+                  [--params FILE] [--params-out FILE] [--gcs URL|none]
                   [--out DIR] [--duration-s S] [--exit-on-complete]
 
-The composition root: parse the command line, load the mission (QGC WPL), parameters and gains, open the
-link, wire the Firmware into the HIL edge of the chosen mode, run, and write frames.csv and
-autopilot_stats.json into --out. Exit status: 0 stopped normally (mission complete, duration, simulator
-gone after completion), 2 a bad command line or file (one line names it), 3 an internal error,
-128+N stopped by signal N (the files are written all the same).
+The composition root: parse the command line, load the mission (QGC WPL), parameters (defaults, then
+--params FILE, then each --param) and gains, open the HIL link and the ground-station link (--gcs,
+default udpout:127.0.0.1:14550; a GcsService with the mission file's home, autopilot/app/gcs_link.py),
+wire the Firmware into the HIL edge of the chosen mode, run, and write frames.csv, autopilot_stats.json,
+gcs.tlog and autopilot_hil.tlog into --out. Parameters a ground station changes are saved to --params-out,
+else to --params FILE (every applied change, at once).
+Exit status: 0 stopped normally (mission complete, duration, simulator gone after completion), 2 a bad
+command line or file (one line names it), 3 an internal error, 128+N stopped by signal N (the files are
+written all the same).
 """
 from __future__ import annotations
 
@@ -21,6 +26,7 @@ import time
 from pathlib import Path
 
 PROG = "auv-autopilot"
+DEFAULT_GCS_URL = "udpout:127.0.0.1:14550"
 
 
 class UsageError(Exception):
@@ -47,7 +53,16 @@ def build_parser() -> argparse.ArgumentParser:
     mode.add_argument("--realtime", dest="lockstep", action="store_false", help="2 Hz frames on the wall clock")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="set a parameter (repeatable), e.g. FS_TIMEOUT_MS=1500")
-    p.add_argument("--out", type=Path, metavar="DIR", help="write frames.csv and autopilot_stats.json here")
+    p.add_argument("--params", type=Path, metavar="FILE",
+                   help="parameter file (NAME VALUE lines, MAVProxy's format) loaded at start; ground-station "
+                        "changes are saved back to it unless --params-out is given")
+    p.add_argument("--params-out", type=Path, metavar="FILE",
+                   help="save the parameters here whenever a ground station changes them")
+    p.add_argument("--gcs", default=DEFAULT_GCS_URL, metavar="URL",
+                   help=f"ground-station link (default {DEFAULT_GCS_URL}, where QGroundControl and MAVProxy "
+                        "listen); 'none' disables it")
+    p.add_argument("--out", type=Path, metavar="DIR",
+                   help="write frames.csv, autopilot_stats.json, gcs.tlog, autopilot_hil.tlog here")
     p.add_argument("--duration-s", type=float, metavar="S",
                    help="stop after S s: of sample time in lockstep, of wall time after the first frame in real time")
     p.add_argument("--exit-on-complete", action="store_true",
@@ -81,22 +96,35 @@ def parse_params(items: list[str]) -> dict:
 
 def load_frame_config(args):
     """The FrameConfig for the command line's mission, parameters, gains and arithmetic."""
+    return load_setup(args)[0]
+
+
+def load_setup(args):
+    """(FrameConfig, home GeoOrigin of the mission file) for the command line; UsageError naming the bad
+    option, file or line."""
     from autopilot.frame import build_frame_config
     from autopilot.gains import GainsError
     from autopilot.mission import MissionError
     from autopilot.mission_file import parse_qgc_wpl
     from autopilot.params import ParamError, ParamSet
+    from firmware_iface.gcs_param_file import ParamFileError, load_param_file
 
     try:
         text = args.mission.read_text()
     except OSError as exc:
         raise UsageError(f"--mission {args.mission}: {exc.strerror or exc}") from exc
+    params = ParamSet.default()
+    params_file = getattr(args, "params", None)
+    if params_file is not None:
+        try:
+            params = load_param_file(params_file, params)
+        except ParamFileError as exc:
+            raise UsageError(f"--params {exc}") from exc
     try:
-        mission = parse_qgc_wpl(text).mission
-        params = ParamSet.default()
+        parsed = parse_qgc_wpl(text)
         for name, value in parse_params(args.param).items():
             params = params.with_value(name, value)
-        return build_frame_config(mission, params, args.gains, arith=args.arith)
+        return build_frame_config(parsed.mission, params, args.gains, arith=args.arith), parsed.home
     except (MissionError, ParamError, GainsError, ValueError) as exc:
         raise UsageError(str(exc)) from exc
 
@@ -127,12 +155,19 @@ def main(argv=None) -> int:
     try:
         if args.duration_s is not None and not (args.duration_s > 0 and args.duration_s < 1e7):
             raise UsageError(f"--duration-s {args.duration_s}: must be a positive number of seconds")
-        cfg = load_frame_config(args)
+        cfg, home = load_setup(args)
         from firmware_iface.links import LinkOpenError, open_link
         try:
             link = open_link(args.link)
         except (ValueError, LinkOpenError) as exc:
             raise UsageError(str(exc)) from exc
+        gcs_link = None
+        if args.gcs.strip().lower() != "none":
+            try:
+                gcs_link = open_link(args.gcs)
+            except (ValueError, LinkOpenError) as exc:
+                link.close()
+                raise UsageError(f"--gcs {exc}") from exc
     except UsageError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
@@ -142,22 +177,52 @@ def main(argv=None) -> int:
     stop = StopFlag().install()
     if args.parent_pid is not None:
         die_with_parent(args.parent_pid)
-    return _serve(args, cfg, link, stop)
+    return _serve(args, cfg, home, link, gcs_link, stop)
 
 
-def _serve(args, cfg, link, stop) -> int:
+def _open_tlog(out: Path | None, name: str):
+    if out is None:
+        return None
+    from firmware_iface.tlog import TlogWriter
+    out.mkdir(parents=True, exist_ok=True)
+    return TlogWriter(out / name)
+
+
+def _gcs_bridge(args, cfg, home, gcs_link, tlog):
+    """The GcsService on the --gcs link, with the process's parameters, mission and home."""
+    from autopilot.app.gcs_link import GcsBridge
+    from firmware_iface.codec import MavEndpoint
+    from firmware_iface.gcs_service import GcsService
+    from firmware_iface.hil_contract import AUTOPILOT_COMPONENT_ID, AUTOPILOT_SYSTEM_ID
+
+    endpoint = MavEndpoint(gcs_link, AUTOPILOT_SYSTEM_ID, AUTOPILOT_COMPONENT_ID,
+                           frame_tap=tlog.tap if tlog is not None else None)
+    service = GcsService(endpoint, cfg.params, cfg.mission, home)
+    return GcsBridge(service, params_path=args.params_out or args.params)
+
+
+def _serve(args, cfg, home, link, gcs_link, stop) -> int:
     from firmware_iface.codec import MavEndpoint
     from firmware_iface.hil_contract import AUTOPILOT_COMPONENT_ID, AUTOPILOT_SYSTEM_ID
 
-    endpoint = MavEndpoint(link, AUTOPILOT_SYSTEM_ID, AUTOPILOT_COMPONENT_ID)
     edge = None
     rt_record = None
+    tlogs = []
     extra: dict = {"argv": sys.argv[1:], "pid": os.getpid()}
     status = 0
     try:
+        hil_tlog = _open_tlog(args.out, "autopilot_hil.tlog")
+        tlogs.append(hil_tlog)
+        endpoint = MavEndpoint(link, AUTOPILOT_SYSTEM_ID, AUTOPILOT_COMPONENT_ID,
+                               frame_tap=hil_tlog.tap if hil_tlog is not None else None)
+        gcs = None
+        if gcs_link is not None:
+            gcs_tlog = _open_tlog(args.out, "gcs.tlog")
+            tlogs.append(gcs_tlog)
+            gcs = _gcs_bridge(args, cfg, home, gcs_link, gcs_tlog)
         if args.lockstep:
             from autopilot.app.hil_lockstep import LockstepEdge
-            edge = LockstepEdge(endpoint, cfg, now_ns=time.monotonic_ns, perf_ns=time.perf_counter_ns)
+            edge = LockstepEdge(endpoint, cfg, now_ns=time.monotonic_ns, perf_ns=time.perf_counter_ns, gcs=gcs)
         else:
             from autopilot.app.clocks import WallClock
             from autopilot.app.hil_realtime import RealtimeEdge
@@ -167,13 +232,14 @@ def _serve(args, cfg, link, stop) -> int:
                 rt_record = apply_realtime()
                 extra["realtime_settings"] = rt_record.as_dict()
                 gc_guard = GcGuard()
-            edge = RealtimeEdge(endpoint, cfg, wall=WallClock(), gc_guard=gc_guard)
+            edge = RealtimeEdge(endpoint, cfg, wall=WallClock(), gc_guard=gc_guard, gcs=gcs)
             if gc_guard is not None:
                 gc_guard.freeze()
         if args.ready_file is not None:
             _write_ready_file(args.ready_file, link)
-        logging.getLogger(PROG).info("serving %s in %s (mission of %d waypoints)", link.url,
-                                     "lockstep" if args.lockstep else "real time", len(cfg.mission.waypoints))
+        logging.getLogger(PROG).info("serving %s in %s (mission of %d waypoints), ground station %s", link.url,
+                                     "lockstep" if args.lockstep else "real time", len(cfg.mission.waypoints),
+                                     gcs_link.url if gcs_link is not None else "none")
         reason = edge.run(stop, duration_s=args.duration_s, exit_on_complete=args.exit_on_complete,
                           exit_when_sim_stops=args.exit_when_sim_stops)
         extra["stop_reason"] = reason
@@ -191,7 +257,12 @@ def _serve(args, cfg, link, stop) -> int:
         finally:
             if rt_record is not None:
                 rt_record.close()
+            for tlog in tlogs:
+                if tlog is not None:
+                    tlog.close()
             link.close()
+            if gcs_link is not None:
+                gcs_link.close()
     return status
 
 

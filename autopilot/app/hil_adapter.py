@@ -18,6 +18,11 @@ is a late datagram: ignored and counted as stale. Refused samples are counted by
 
 Link loss (contract §11) is reported as FAILSAFE: HEARTBEAT custom_mode 2, one log line, a counter and an
 event with the wall time, so a test or an operator can see when it was engaged and left.
+
+Ground station (optional, `gcs=GcsBridge`, autopilot/app/gcs_link.py): the drivers call its poll / commit /
+after_frame; `reconfigure` and `steer_to_leg` are how it changes the Firmware between frames. Disarmed
+(by the ground station), the mode is STANDBY and the answers say disarmed (the simulator then applies
+planes neutral, propeller stopped, which is also what the Firmware commands).
 """
 from __future__ import annotations
 
@@ -75,9 +80,10 @@ class HilEdge:
     lockstep: bool = True
 
     def __init__(self, endpoint: MavEndpoint, cfg: FrameConfig, *, now_ns, perf_ns,
-                 scaling: ActuatorScaling = DEFAULT_SCALING) -> None:
+                 scaling: ActuatorScaling = DEFAULT_SCALING, gcs=None) -> None:
         self.endpoint = endpoint
         self.cfg = cfg
+        self.params_initial = cfg.params
         self.scaling = scaling
         self._now_ns = now_ns
         self._perf_ns = perf_ns
@@ -102,6 +108,30 @@ class HilEdge:
         self._drain_started_ns = 0
         self._mismatch_logged = False
         self.busy_ns = Counter()
+        self.gcs = gcs
+        if gcs is not None:
+            gcs.bind(self)
+
+    # ---- changes between frames (the ground-station wiring) ------------------------------------------
+    def reconfigure(self, cfg: FrameConfig, restart: bool) -> None:
+        """Swap the FrameConfig (Firmware.reconfigure); restart: a new mission, flown from its start."""
+        self.cfg = cfg
+        self.firmware.reconfigure(cfg, restart=restart)
+        self.fs_timeout_ns = int(cfg.params["FS_TIMEOUT_MS"]) * 1_000_000
+        if restart:
+            self._mission_restarted("new_mission")
+        else:
+            self._event("params_applied")
+
+    def steer_to_leg(self, leg_index: int) -> None:
+        """Firmware.steer_to_leg (ValueError for a leg the mission does not have)."""
+        self.firmware.steer_to_leg(leg_index)
+        self._mission_restarted("leg_set", leg=leg_index)
+
+    def _mission_restarted(self, event: str, **details) -> None:
+        self.mission_complete = False
+        self.mission_complete_t_us = None
+        self._event(event, **details)
 
     # ---- the task table (Firmware's bodies + the edge's I/O rows) -----------------------------------
     def base_table(self, latch: Task) -> tuple[Task, ...]:
@@ -144,7 +174,7 @@ class HilEdge:
             # Before the answer, so that a simulator told to stop on completion learns it at t_k.
             self.send_heartbeat()
         p0 = self._perf_ns()
-        msg = actuator_controls_from_command(cmd, stamp, armed=not self.mission_complete,
+        msg = actuator_controls_from_command(cmd, stamp, armed=self.firmware.armed and not self.mission_complete,
                                              lockstep=self.lockstep, scaling=self.scaling)
         self.endpoint.send(msg)
         self.busy_ns["encode_send"] += self._perf_ns() - p0
@@ -162,11 +192,14 @@ class HilEdge:
             return AutopilotMode.COMPLETE
         if self.in_failsafe:
             return AutopilotMode.FAILSAFE
+        if not self.firmware.armed:
+            return AutopilotMode.STANDBY
         return AutopilotMode.MISSION
 
     def send_heartbeat(self) -> None:
         mode = self.mode()
-        self.endpoint.send(autopilot_heartbeat(mode, armed=mode in (AutopilotMode.MISSION, AutopilotMode.FAILSAFE)))
+        armed = self.firmware.armed and mode in (AutopilotMode.MISSION, AutopilotMode.FAILSAFE)
+        self.endpoint.send(autopilot_heartbeat(mode, armed=armed))
         self.counters.heartbeats_sent += 1
 
     def heartbeat_if_due(self, now_ns: int) -> None:
@@ -225,6 +258,8 @@ class HilEdge:
             return
         self.counters.new_streams += 1
         self.firmware.reset_session()
+        if self.gcs is not None:
+            self.gcs.mission_restarted()
         self.mission_complete = False
         self.mission_complete_t_us = None
         self.last_answer_stamp_us = None
@@ -306,4 +341,8 @@ class HilEdge:
             "busy_s": {name: round(ns / 1e9, 6) for name, ns in self.busy_ns.items()},
             "endpoint": self.endpoint.stats(),
             "params": self.cfg.params.as_dict(),
+            "params_initial": self.params_initial.as_dict(),
+            "armed": fw.armed,
+            "disarmed_frames": fw.disarmed_frames,
+            "gcs": self.gcs.stats() if self.gcs is not None else None,
         }

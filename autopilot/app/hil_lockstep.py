@@ -9,13 +9,21 @@ Between samples the loop waits on the link, sends HEARTBEAT at 1 Hz of wall time
 loss on the wall clock (in lockstep the sample clock stops when the stream stops): no valid sample for
 FS_TIMEOUT_MS -> FAILSAFE reported (nothing is actuated: the simulator does not step without answers);
 the next valid sample leaves it and the frame runs as usual.
+
+Ground station (gcs=GcsBridge): its changes are committed just before each tick; after a frame its events
+and telemetry go out, then its link is polled (after the answer, so the simulator does not wait on it),
+and it is polled again whenever the loop waits. Its clock (LockstepGcsClock) is the samples' stamps, so
+telemetry streams every frame and an upload goes as fast as samples come; the protocols' timeouts run on
+the wall clock (GcsService.poll's protocol_us), because the ground station answers in wall time.
 """
 from __future__ import annotations
 
 from types import SimpleNamespace
 
 from autopilot.app.clocks import SimClock
+from autopilot.app.gcs_link import LockstepGcsClock
 from autopilot.app.hil_adapter import HilEdge
+from autopilot.app.link_wait import wait_readable_any
 from autopilot.executive import Executive, Task
 from autopilot.firmware import BUDGET_LATCH_US
 
@@ -38,6 +46,7 @@ class LockstepEdge(HilEdge):
         self.previous_executive_stats: list[dict] = []
         self.sim_clock = SimClock()
         self.executive = self._new_executive()
+        self.gcs_clock = LockstepGcsClock(now_ns())
 
     def _new_executive(self) -> Executive:
         self.sim_clock = SimClock()
@@ -62,6 +71,9 @@ class LockstepEdge(HilEdge):
             self.endpoint.send(stored[1])
             self.counters.duplicates_answered += 1
             return
+        gcs = self.gcs
+        if gcs is not None:
+            gcs.commit()
         self.firmware.offer_input(nav)
         t_ns = nav.t_us * 1000
         self.sim_clock.set_time_ns(t_ns)
@@ -75,6 +87,19 @@ class LockstepEdge(HilEdge):
             self.counters.frames_answered += 1
             # The simulator waits on this: from reading the link to the answer sent.
             self.busy_ns["answer_path"] += p1 - self._drain_started_ns
+        if gcs is not None:
+            now_us = self.gcs_clock.on_sample(nav.t_us, rx_ns)
+            if k is not None:
+                gcs.after_frame(now_us)
+            gcs.poll(now_us, rx_ns // 1000)
+            self.busy_ns["gcs"] += self._perf_ns() - p1
+
+    def _gcs_idle(self, now_ns: int) -> None:
+        p0 = self._perf_ns()
+        gcs = self.gcs
+        gcs.poll(self.gcs_clock.idle(now_ns), now_ns // 1000)
+        gcs.notify_state()
+        self.busy_ns["gcs"] += self._perf_ns() - p0
 
     def watch_link(self, now_ns: int) -> None:
         """FAILSAFE once no valid sample has arrived for FS_TIMEOUT_MS of wall time (after the first)."""
@@ -88,6 +113,7 @@ class LockstepEdge(HilEdge):
         simulator said it stopped (with exit_when_sim_stops), or a sample at or after `duration_s` of
         simulation time was answered. Returns the reason."""
         link = self.endpoint.link
+        links = [link] if self.gcs is None else [link, self.gcs.link]
         duration_us = None if duration_s is None else int(round(duration_s * 1e6))
         completed_ns = None
         while True:
@@ -107,9 +133,11 @@ class LockstepEdge(HilEdge):
                     and self.last_answer_stamp_us >= duration_us:
                 return "duration"
             p0 = self._perf_ns()
-            link.wait_readable(WATCH_STEP_S)
+            wait_readable_any(links, WATCH_STEP_S)
             self.busy_ns["wait"] += self._perf_ns() - p0
             self.drain()
+            if self.gcs is not None:
+                self._gcs_idle(self._now_ns())
 
     def stats(self) -> dict:
         out = super().stats()

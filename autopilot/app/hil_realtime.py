@@ -13,18 +13,26 @@ heartbeat (every 2nd frame = 1 Hz, slack), housekeeping (every 2nd frame, offset
 runs here, slack). Link loss: Firmware fails safe at the first release at which the latched sample is
 older than FS_TIMEOUT_MS (so within the timeout + one frame) and keeps sending neutral / stopped answers
 with the last valid stamp; the edge reports each change.
+
+Ground station (gcs=GcsBridge): DrainingWallClock waits on both links and polls the ground station as
+its input arrives (so a mission upload is not paced at one item per frame); the latch task commits the
+prepared changes before latching; a slack task `gcs` sends the frame's events and telemetry at the
+service's rates (wall clock). Without a ground station the table is as before.
 """
 from __future__ import annotations
 
 import dataclasses
 
 from autopilot.app.hil_adapter import HilEdge
+from autopilot.app.link_wait import wait_readable_any
 from autopilot.executive import Executive, Task
 from autopilot.firmware import BUDGET_HOUSEKEEPING_US
 
 # Drains a link whose sleep-time draining missed the last samples; covers decoding a burst.
 BUDGET_DRAIN_LATCH_US = 2_000
 BUDGET_HEARTBEAT_US = 2_000
+# Events and telemetry of one frame (a few messages; the timing snapshot once a second).
+BUDGET_GCS_US = 5_000
 STANDBY_WAIT_S = 0.1
 
 
@@ -32,10 +40,12 @@ class DrainingWallClock:
     """A WallClock whose sleep waits on the link and drains it until `spin_ns` before the target,
     then spins the rest (so the release is as precise as WallClock's)."""
 
-    def __init__(self, wall, link, drain) -> None:
+    def __init__(self, wall, link, drain, gcs=None) -> None:
         self._wall = wall
         self._link = link
         self._drain = drain
+        self._gcs = gcs
+        self._links = [link] if gcs is None else [link, gcs.link]
         self.now_ns = wall.now_ns
         self.perf_ns = wall.perf_ns
         self.spin_ns = wall.spin_ns
@@ -47,8 +57,12 @@ class DrainingWallClock:
             remaining = t_ns - now()
             if remaining <= self.spin_ns:
                 break
-            if self._link.wait_readable((remaining - self.spin_ns) / 1e9):
+            if self._gcs is None:
+                if self._link.wait_readable((remaining - self.spin_ns) / 1e9):
+                    self._drain()
+            elif wait_readable_any(self._links, (remaining - self.spin_ns) / 1e9):
                 self._drain()
+                self._gcs.poll(now() // 1000)
         while now() < t_ns:
             pass
 
@@ -64,12 +78,14 @@ class RealtimeEdge(HilEdge):
         self.gc_guard = gc_guard
         self._pending_stamp_us: int | None = None
         self._latched_stamp_us: int | None = None
-        self.clock = DrainingWallClock(wall, endpoint.link, self.drain)
+        self.clock = DrainingWallClock(wall, endpoint.link, self.drain, self.gcs)
         self.executive = Executive(self._table(), self.clock, self.clock,
                                    period_ns=cfg.frame_period_us * 1000)
 
     def _table(self) -> tuple[Task, ...]:
         rows = self.base_table(Task("latch_inputs", 1, BUDGET_DRAIN_LATCH_US, self._drain_and_latch))
+        if self.gcs is not None:
+            rows += (Task("gcs", 1, BUDGET_GCS_US, self._gcs_task, slack=True),)
         return rows + (
             Task("heartbeat", 2, BUDGET_HEARTBEAT_US, self._heartbeat_task, slack=True),
             Task("housekeeping", 2, BUDGET_HOUSEKEEPING_US, self._housekeeping, offset_frames=1, slack=True),
@@ -85,6 +101,8 @@ class RealtimeEdge(HilEdge):
 
     def _drain_and_latch(self, frame: int, release_ns: int) -> None:
         self.drain()
+        if self.gcs is not None:
+            self.gcs.commit()
         self.firmware.latch_inputs(frame, release_ns)
         self._latched_stamp_us = self._pending_stamp_us
 
@@ -100,6 +118,11 @@ class RealtimeEdge(HilEdge):
         elif not fw.in_failsafe and self.in_failsafe:
             self._leave_failsafe()
 
+    def _gcs_task(self, frame: int, release_ns: int) -> None:
+        now_us = self.wall.now_ns() // 1000
+        self.gcs.poll(now_us)       # the protocols' timeouts run even when neither link has input
+        self.gcs.after_frame(now_us)
+
     def _heartbeat_task(self, frame: int, release_ns: int) -> None:
         self.send_heartbeat()
 
@@ -113,12 +136,16 @@ class RealtimeEdge(HilEdge):
         `stop()`, completion (with exit_on_complete), the simulator's stop (with exit_when_sim_stops) or
         `duration_s` seconds after the first frame."""
         link = self.endpoint.link
+        links = [link] if self.gcs is None else [link, self.gcs.link]
         while self.last_valid_rx_ns is None:
             if stop():
                 return "stop_requested"
             self.heartbeat_if_due(self.wall.now_ns())
-            if link.wait_readable(STANDBY_WAIT_S):
+            if wait_readable_any(links, STANDBY_WAIT_S):
                 self.drain()
+            if self.gcs is not None:
+                self.gcs.poll(self.wall.now_ns() // 1000)
+                self.gcs.notify_state()
         start = self.wall.now_ns()
         until = None if duration_s is None else start + int(round(duration_s * 1e9))
         self.executive.start(start)

@@ -1,0 +1,242 @@
+"""The ground-station link wired into the autopilot process (docs/ground-station.md §2).
+
+    service = GcsService(MavEndpoint(gcs_link, 1, 1), params, mission, home)
+    bridge = GcsBridge(service, params_path=...)
+    edge = LockstepEdge(..., gcs=bridge) or RealtimeEdge(..., gcs=bridge)      # the edge binds itself
+
+The HIL edges call, in both modes:
+    bridge.poll(now_us, protocol_us)   whenever the link may hold input: between frames only (while the
+                                       executive sleeps, after a lockstep answer was sent, while idle)
+    bridge.commit()                    just before a frame (lockstep: before each tick; real time: first
+                                       thing in the latch task)
+    bridge.after_frame(now_us)         after the frame's output (lockstep: after the tick; real time: a
+                                       slack task): events and telemetry
+
+Changes are prepared in `poll` and committed in `commit`: what the ground station changed is taken from
+the service, the new FrameConfig is built there (trig, sqrt and division belong outside a frame), and
+`commit` only swaps it in, so every frame computes on one consistent configuration.
+- Parameters: the whole set is swapped; the laws' state and the sequencer's position are kept, and the
+  next frame computes with the new constants. FRAME_PERIOD_MS is refused while running (it is the
+  executive's period and the HIL frame boundary): the set in force is given back to the service, which
+  tells the ground stations (PARAM_VALUE of the old value). An applied set is saved to the parameter file.
+- A new mission restarts the sequencer at leg 0 and every law from its initial state (integrators,
+  derivative history, the pitch trim theta_I, the speed integrator): the old state belongs to another
+  track. A cleared mission (only possible while disarmed) leaves the vehicle disarmed until a mission is
+  uploaded and it is armed again. A mission that cannot be built is refused and the one flown is put
+  back in force at the service.
+- A leg request (set current, mission start at an item) steers the sequencer there (guidance restarts).
+- Arming: the Firmware runs its laws while the service says armed and mission started and there is a
+  mission; otherwise every frame commands planes neutral and propeller stopped.
+Events after each frame: waypoints reached (from the frame's leg and completion, so a frame whose slack
+task was shed loses no event), failsafe on/off and mode changes go to the service's notify_*.
+"""
+from __future__ import annotations
+
+import logging
+import os
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+from autopilot.frame import FrameConfig, build_frame_config
+from firmware_iface.gcs_common import SEVERITY_ERROR, SEVERITY_NOTICE
+from firmware_iface.gcs_param_file import format_param_file
+
+log = logging.getLogger("auv-autopilot")
+
+# The executive's timing goes to the ground station once a second; stats_snapshot allocates.
+TIMING_PERIOD_US = 1_000_000
+
+
+@dataclass
+class _Staged:
+    """What the next commit swaps in."""
+
+    cfg: FrameConfig | None = None
+    restart: bool = False
+    leg: int | None = None
+
+
+class LockstepGcsClock:
+    """The ground station's clock in lockstep: the samples' stamps while they come (telemetry follows the
+    frames), advancing with the wall clock while they do not (before the stream, the simulator stalled
+    or gone), never going back. µs."""
+
+    def __init__(self, wall_ns: int) -> None:
+        self.now_us = 0
+        self._anchor_us = 0
+        self._anchor_wall_ns = wall_ns
+
+    def on_sample(self, t_us: int, wall_ns: int) -> int:
+        self.now_us = max(self.now_us, t_us)
+        self._anchor_us, self._anchor_wall_ns = self.now_us, wall_ns
+        return self.now_us
+
+    def idle(self, wall_ns: int) -> int:
+        self.now_us = max(self.now_us, self._anchor_us + (wall_ns - self._anchor_wall_ns) // 1000)
+        return self.now_us
+
+
+class GcsBridge:
+    """A GcsService applied to one HIL edge's Firmware; see the module docstring."""
+
+    def __init__(self, service, *, params_path: Path | None = None) -> None:
+        self.service = service
+        self.params_path = Path(params_path) if params_path is not None else None
+        self.edge = None
+        self.counters: Counter = Counter()
+        self._staged = _Staged()
+        self._has_mission = service.mission is not None
+        self._reached_upto = 0
+        self._timing_due_us: int | None = None
+
+    @property
+    def link(self):
+        return self.service.endpoint.link
+
+    def bind(self, edge) -> None:
+        """Called by the edge once its Firmware exists."""
+        self.edge = edge
+        edge.firmware.armed = self._should_be_armed()
+
+    # ---- between frames ----------------------------------------------------------------------------
+    def poll(self, now_us: int, protocol_us: int | None = None) -> None:
+        """Serve the ground station and prepare what it changed (never inside a frame)."""
+        svc = self.service
+        svc.poll(now_us, protocol_us)
+        params = svc.take_param_change()
+        if params is not None:
+            self._prepare_params(params)
+        update = svc.take_mission_change()
+        if update is not None:
+            self._prepare_mission(update)
+        leg = svc.take_leg_request()
+        if leg is not None:
+            self._staged.leg = leg
+
+    def commit(self) -> None:
+        """Swap the prepared configuration in and follow the arm state (just before a frame)."""
+        edge = self.edge
+        staged = self._staged
+        if staged.cfg is not None or staged.leg is not None:
+            self._staged = _Staged()
+            if staged.cfg is not None:
+                edge.reconfigure(staged.cfg, restart=staged.restart)
+                if staged.restart:
+                    self._reached_upto = 0
+                self.counters["configs_committed"] += 1
+            if staged.leg is not None and self._has_mission:
+                self._steer(staged.leg)
+        armed = self._should_be_armed()
+        if armed != edge.firmware.armed:
+            edge.firmware.armed = armed
+            self.counters["armed" if armed else "disarmed"] += 1
+            log.info("%s by the ground station", "armed: control resumes" if armed else
+                     "disarmed: planes neutral, propeller stopped")
+
+    def mission_restarted(self) -> None:
+        """The edge restarted the mission (a new simulator stream): waypoints are announced again."""
+        self._reached_upto = 0
+
+    # ---- after a frame -----------------------------------------------------------------------------
+    def after_frame(self, now_us: int) -> None:
+        """Events and telemetry of the frame just run."""
+        edge = self.edge
+        fw = edge.firmware
+        info = fw.last_info
+        svc = self.service
+        if info is not None:
+            upto = info.leg_index + (1 if info.mission_complete else 0)
+            while self._reached_upto < upto:
+                self._reached_upto += 1
+                svc.notify_waypoint_reached(self._reached_upto)
+        self.notify_state()
+        timing = None
+        if self._timing_due_us is None or now_us >= self._timing_due_us:
+            timing = edge.executive.stats_snapshot()
+            self._timing_due_us = now_us + TIMING_PERIOD_US
+        svc.publish(now_us, fw.latched, info, fw.output, timing)
+
+    def notify_state(self) -> None:
+        """Failsafe and mode to the service (it reports changes only)."""
+        edge = self.edge
+        self.service.notify_failsafe(edge.in_failsafe, "no valid state sample from the vehicle")
+        self.service.notify_mode(edge.mode())
+
+    # ---- reporting ---------------------------------------------------------------------------------
+    def stats(self) -> dict:
+        return {"url": self.link.url, "armed": self.edge.firmware.armed if self.edge else None,
+                "params_file": str(self.params_path) if self.params_path else None,
+                "bridge": dict(self.counters), "service": self.service.stats()}
+
+    # ---- internals ---------------------------------------------------------------------------------
+    def _base_cfg(self) -> FrameConfig:
+        return self._staged.cfg if self._staged.cfg is not None else self.edge.cfg
+
+    def _should_be_armed(self) -> bool:
+        svc = self.service
+        return svc.armed and svc.mission_started and self._has_mission
+
+    def _prepare_params(self, params) -> None:
+        base = self._base_cfg()
+        if params["FRAME_PERIOD_MS"] != base.params["FRAME_PERIOD_MS"]:
+            self._refuse_params(base.params, "FRAME_PERIOD_MS cannot change while running (it is the frame "
+                                             "boundary of the HIL link): restart with --param or --params")
+            return
+        try:
+            cfg = build_frame_config(base.mission, params, base.gains, arith=base.arith)
+        except (ValueError, TypeError, ArithmeticError) as exc:
+            self._refuse_params(base.params, str(exc))
+            return
+        self._staged.cfg = cfg
+        self.counters["param_sets_prepared"] += 1
+        self._save(params)
+
+    def _refuse_params(self, in_force, reason: str) -> None:
+        self.counters["param_sets_refused"] += 1
+        log.warning("parameter change not applied: %s", reason)
+        self.service.statustext(SEVERITY_ERROR, f"parameters not applied: {reason}")
+        self.service.set_params(in_force)
+
+    def _prepare_mission(self, update) -> None:
+        if update.mission is None:
+            self._has_mission = False
+            self._staged.leg = None
+            self.counters["missions_cleared"] += 1
+            return
+        base = self._base_cfg()
+        try:
+            cfg = build_frame_config(update.mission, base.params, base.gains, arith=base.arith)
+        except (ValueError, TypeError, ArithmeticError) as exc:
+            self.counters["missions_refused"] += 1
+            self.service.restore_mission(base.mission if self._has_mission else None, str(exc))
+            return
+        self._staged = _Staged(cfg=cfg, restart=True, leg=None)
+        self._has_mission = True
+        self.counters["missions_prepared"] += 1
+        self.service.statustext(SEVERITY_NOTICE, f"new mission of {len(update.mission.waypoints)} waypoints: "
+                                                 "sequencer restarts at its first leg")
+
+    def _steer(self, leg: int) -> None:
+        try:
+            self.edge.steer_to_leg(leg)
+        except ValueError as exc:
+            self.counters["legs_refused"] += 1
+            self.service.statustext(SEVERITY_ERROR, f"set current not applied: {exc}")
+            return
+        self._reached_upto = leg
+        self.counters["legs_steered"] += 1
+
+    def _save(self, params) -> None:
+        path = self.params_path
+        if path is None:
+            return
+        tmp = path.with_name(path.name + ".tmp")
+        try:
+            tmp.write_text(format_param_file(params))
+            os.replace(tmp, path)       # a reader (or a crash) never sees a half-written file
+        except OSError as exc:
+            self.counters["param_save_errors"] += 1
+            self.service.statustext(SEVERITY_ERROR, f"parameters not saved to {path}: {exc.strerror or exc}")
+            return
+        self.counters["param_files_saved"] += 1
