@@ -3,7 +3,7 @@
 The laws are pure (autopilot.frame); this module owns their state between frames, the one-sample input
 latch and the output slot, and hands the executive its static table:
 
-    latch_inputs -> guidance_control -> write_outputs -> telemetry (slack) -> housekeeping (slack)
+    latch_inputs -> guidance -> control -> write_outputs -> telemetry (slack) -> housekeeping (slack)
 
 The input driver (the HIL adapter or the in-process bench) calls `offer_input` whenever a sample arrives;
 `latch_inputs` takes the newest one as the frame's consistent snapshot. `write_outputs` publishes the frame's
@@ -26,7 +26,7 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from autopilot.executive import Task
-from autopilot.frame import FrameConfig, frame_step, initial_frame_state
+from autopilot.frame import FrameConfig, frame_control, frame_guidance, initial_frame_state
 from autopilot.guidance import initial_guidance_state
 from autopilot.waypoints import SequencerState
 from autopilot.records import NEUTRAL_STOP, ActuatorCommand, NavInput
@@ -34,7 +34,8 @@ from autopilot.records import NEUTRAL_STOP, ActuatorCommand, NavInput
 # Time budgets (µs) per task, from the frame compute measured on this machine with margin (see
 # docs/executive.md): the full float frame runs in about 0.1-0.2 ms, fixed point in about 0.5-1 ms.
 BUDGET_LATCH_US = 200
-BUDGET_CONTROL_US = 5_000
+BUDGET_GUIDANCE_US = 3_000
+BUDGET_CONTROL_US = 3_000
 BUDGET_WRITE_US = 2_000
 BUDGET_TELEMETRY_US = 5_000
 BUDGET_HOUSEKEEPING_US = 20_000
@@ -54,6 +55,7 @@ class Firmware:
         self._housekeeping = housekeeping
         self._pending: NavInput | None = None
         self._latched: NavInput | None = None
+        self._guidance = None
         self._cmd: ActuatorCommand = NEUTRAL_STOP
         self._cmd_t_us = 0
         self.output: ActuatorCommand = NEUTRAL_STOP
@@ -106,7 +108,9 @@ class Firmware:
     def latch_inputs(self, frame: int, release_ns: int) -> None:
         self._latched = self._pending
 
-    def guidance_control(self, frame: int, release_ns: int) -> None:
+    def guidance(self, frame: int, release_ns: int) -> None:
+        """Guidance task: failsafe and arming checks, then sequencing, track errors, psi_com / theta_com."""
+        self._guidance = None
         nav = self._latched
         release_us = release_ns // 1000
         stale = nav is None or release_us - nav.t_us > self._fs_timeout_us
@@ -127,11 +131,27 @@ class Firmware:
             self.last_info = None
             self.disarmed_frames += 1
             return
-        cmd, self.state, info = frame_step(self.cfg, self.state, nav)
+        self._guidance = frame_guidance(self.cfg, self.state, nav)
+
+    def control(self, frame: int, release_ns: int) -> None:
+        """Control task: the sliding-mode heading and pitch laws and the speed law on guidance's commands.
+
+        When guidance decided on the failsafe or disarmed output there is nothing to do: that output stands.
+        """
+        g = self._guidance
+        if g is None:
+            return
+        self._guidance = None
+        cmd, self.state, info = frame_control(self.cfg, self.state, g)
         self._cmd = cmd
-        self._cmd_t_us = nav.t_us
+        self._cmd_t_us = g.nav.t_us
         self.last_info = info
         self.frames_run += 1
+
+    def guidance_control(self, frame: int, release_ns: int) -> None:
+        """Both halves in one call (the guidance task, then the control task)."""
+        self.guidance(frame, release_ns)
+        self.control(frame, release_ns)
 
     def write_outputs(self, frame: int, release_ns: int) -> None:
         self.output = self._cmd
@@ -150,7 +170,8 @@ class Firmware:
         """The static table, in frame order (critical first, then slack)."""
         return (
             Task("latch_inputs", 1, BUDGET_LATCH_US, self.latch_inputs),
-            Task("guidance_control", 1, BUDGET_CONTROL_US, self.guidance_control),
+            Task("guidance", 1, BUDGET_GUIDANCE_US, self.guidance),
+            Task("control", 1, BUDGET_CONTROL_US, self.control),
             Task("write_outputs", 1, BUDGET_WRITE_US, self.write_outputs),
             Task("telemetry", 1, BUDGET_TELEMETRY_US, self.telemetry, slack=True),
             Task("housekeeping", 2, BUDGET_HOUSEKEEPING_US, self.housekeeping_task, slack=True),

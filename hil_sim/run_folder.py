@@ -14,6 +14,10 @@ def waypoint_names(count: int) -> list[str]:
     return [WAYPOINT_NAMES[i] if i < len(WAYPOINT_NAMES) else f"W{i}" for i in range(count)]
 
 
+def _sum(a, b):
+    return None if a is None or b is None else a + b
+
+
 def build_metrics(record) -> dict:
     """metrics.json content for a RunRecord (see DESIGN.md, "The run folder")."""
     params = record.params
@@ -25,7 +29,8 @@ def build_metrics(record) -> dict:
                               math.radians(params["SMC_STN_MAX_DEG"]), params["SPD_RPM_MAX"]) \
         if len(record.frames) else {}
     stats = record.executive_stats
-    control = stats["tasks"].get("guidance_control", {})
+    guidance = stats["tasks"].get("guidance", {})
+    control = stats["tasks"].get("control", {})
     return {
         "scenario": record.scenario.name,
         "link": record.link,
@@ -40,7 +45,11 @@ def build_metrics(record) -> dict:
         "overruns": stats["overruns"],
         "skips": stats["skips"],
         "jitter_us": stats["jitter_us"],
-        "frame_compute_us": {"p50": control.get("p50_us"), "max": control.get("max_us")},
+        # guidance + control tasks: the sum of their medians and of their maxima (an upper bound of the max)
+        "frame_compute_us": {"p50": _sum(guidance.get("p50_us"), control.get("p50_us")),
+                             "max": _sum(guidance.get("max_us"), control.get("max_us"))},
+        "task_compute_us": {name: {"p50": t.get("p50_us"), "max": t.get("max_us")}
+                            for name, t in stats["tasks"].items()},
         "frame_compute_bench_us": jitter_summary(record.frames.column("compute_us")),
         **commands,
         "failsafe_entries": record.firmware_counts["failsafe_entries"],

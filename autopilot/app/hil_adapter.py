@@ -32,7 +32,8 @@ from dataclasses import asdict, dataclass, field
 
 from autopilot.app.frame_log import FrameLog
 from autopilot.executive import Task
-from autopilot.firmware import (BUDGET_CONTROL_US, BUDGET_TELEMETRY_US, BUDGET_WRITE_US, Firmware)
+from autopilot.firmware import (BUDGET_CONTROL_US, BUDGET_GUIDANCE_US, BUDGET_TELEMETRY_US, BUDGET_WRITE_US,
+                                Firmware)
 from autopilot.frame import FrameConfig
 from firmware_iface.codec import MavEndpoint
 from firmware_iface.hil_contract import DEFAULT_SCALING, HEARTBEAT_PERIOD_US, ActuatorScaling
@@ -105,6 +106,7 @@ class HilEdge:
         self.events: deque = deque(maxlen=EVENT_LOG_SIZE)
         self._next_heartbeat_ns: int | None = None
         self._control_ns = 0
+        self._guidance_ns = 0
         self._drain_started_ns = 0
         self._mismatch_logged = False
         self.busy_ns = Counter()
@@ -135,19 +137,25 @@ class HilEdge:
 
     # ---- the task table (Firmware's bodies + the edge's I/O rows) -----------------------------------
     def base_table(self, latch: Task) -> tuple[Task, ...]:
-        """latch (given) -> guidance_control (timed) -> write_outputs -> telemetry (slack)."""
+        """latch (given) -> guidance -> control (both timed) -> write_outputs -> telemetry (slack)."""
         fw = self.firmware
         return (
             latch,
-            Task("guidance_control", 1, BUDGET_CONTROL_US, self._timed_control),
+            Task("guidance", 1, BUDGET_GUIDANCE_US, self._timed_guidance),
+            Task("control", 1, BUDGET_CONTROL_US, self._timed_control),
             Task("write_outputs", 1, BUDGET_WRITE_US, fw.write_outputs),
             Task("telemetry", 1, BUDGET_TELEMETRY_US, self._telemetry, slack=True),
         )
 
+    def _timed_guidance(self, frame: int, release_ns: int) -> None:
+        p0 = self._perf_ns()
+        self.firmware.guidance(frame, release_ns)
+        self._guidance_ns = self._perf_ns() - p0
+
     def _timed_control(self, frame: int, release_ns: int) -> None:
         p0 = self._perf_ns()
-        self.firmware.guidance_control(frame, release_ns)
-        self._control_ns = self._perf_ns() - p0
+        self.firmware.control(frame, release_ns)
+        self._control_ns = self._guidance_ns + self._perf_ns() - p0
         self.busy_ns["laws"] += self._control_ns
 
     def _telemetry(self, frame: int, release_ns: int) -> None:

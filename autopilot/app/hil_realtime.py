@@ -8,7 +8,7 @@ as its t_us, because Firmware's stale-input failsafe compares it with the frame'
 clock; the simulator's stamp of the latched sample is kept beside it and goes into the answer's
 time_usec (and the frame log).
 
-Task table: latch_inputs (drain + latch), guidance_control, write_outputs, telemetry (slack),
+Task table: latch_inputs (drain + latch), guidance, control, write_outputs, telemetry (slack),
 heartbeat (every 2nd frame = 1 Hz, slack), housekeeping (every 2nd frame, offset 1: the garbage collector
 runs here, slack). Link loss: Firmware fails safe at the first release at which the latched sample is
 older than FS_TIMEOUT_MS (so within the timeout + one frame) and keeps sending neutral / stopped answers
