@@ -40,6 +40,7 @@ from hil_sim.truth_log import TruthLog
 from hil_sim.vehicle import load_vehicle
 
 LINKS = ("udp", "pty")
+FAULT_SIDES = ("sim", "autopilot", "both")
 PTY_BAUD = 115200
 STARTUP_TIMEOUT_S = 30.0
 # After the simulator stopped, the autopilot gets this long to exit by itself before it is told to.
@@ -96,7 +97,8 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
                     out_dir: Path | None = None, realtime: bool = False, *, duration_s: float | None = None,
                     scenario_ref: str | None = None, sim_args: tuple[str, ...] = (),
                     autopilot_args: tuple[str, ...] = (), run_timeout_s: float | None = None,
-                    python: str | None = None, gcs: str = "none") -> RunRecord:
+                    python: str | None = None, gcs: str = "none", fault: str | None = None,
+                    fault_side: str = "sim") -> RunRecord:
     """Fly `scenario` with auv-sim and auv-autopilot as child processes over `link` ("udp" | "pty").
 
     realtime: both sides on the wall clock (the run lasts the simulated time); default lockstep.
@@ -106,10 +108,24 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
     run_timeout_s: wall-clock limit of the whole run (default: generous, from the mode and duration).
     gcs: the autopilot's --gcs URL; default "none", so a bench run talks to no ground station unless asked
     (a --gcs in autopilot_args wins: it comes later on the command line).
+    fault: a --fault spec (docs/faults.md). udp: `--fault` of the process(es) named by fault_side ("sim",
+    "autopilot", "both"; each wraps its HIL link both ways, so "both" applies the spec twice per way).
+    pty: the spec's byte faults go to the null modem, once per direction whatever fault_side says (one
+    cable); delay, jitter and reordering are refused there (ValueError).
     Returns the RunRecord (link_stats filled from both sides); HilRunError if a side failed or timed out.
     """
     if link not in LINKS:
         raise ValueError(f"link must be one of {LINKS}, got {link!r}")
+    if fault_side not in FAULT_SIDES:
+        raise ValueError(f"fault_side must be one of {FAULT_SIDES}, got {fault_side!r}")
+    cable_fault = None
+    if fault and link == "pty":
+        from firmware_iface.fault_injection import byte_fault
+        cable_fault = byte_fault(fault)      # ValueError naming a bad key or a packet-only fault
+    elif fault:
+        from firmware_iface.fault_injection import FaultSpec
+        FaultSpec.parse(fault)               # ValueError naming the bad key before anything starts
+    fault_args = ("--fault", fault) if fault and link == "udp" else ()
     duration = scenario.time_limit_s if duration_s is None else float(duration_s)
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration_s must be a positive number of seconds, got {duration_s!r}")
@@ -131,7 +147,7 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
     try:
         if link == "pty":
             from hil_sim.null_modem import NullModem
-            cable = NullModem().start()
+            cable = NullModem(fault=cable_fault).start()
             autopilot_url = f"{cable.path_b},{PTY_BAUD}"
         else:
             autopilot_url = "udpin:127.0.0.1:0"
@@ -143,6 +159,8 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
                    "--gcs", gcs]
         for name, value in setup.param_overrides:
             ap_argv += ["--param", f"{name}={value!r}"]
+        if fault_side in ("autopilot", "both"):
+            ap_argv += list(fault_args)
         ap_argv += list(autopilot_args)
         autopilot = start_child("autopilot", ap_argv, out_dir / "autopilot.log")
         children.append(autopilot)
@@ -153,7 +171,8 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
             sim_url = f"udpout:127.0.0.1:{ready['local_address'][1]}"
         sim_argv = [python, "-m", "hil_sim.cli_sim", "--link", sim_url, *scenario_args, mode,
                     "--out", str(out_dir), "--duration-s", repr(duration), "--stop-on-complete",
-                    "--parent-pid", str(os.getpid()), *_noise_args(setup.noise), *sim_args]
+                    "--parent-pid", str(os.getpid()), *_noise_args(setup.noise),
+                    *(fault_args if fault_side in ("sim", "both") else ()), *sim_args]
         sim = start_child("simulator", sim_argv, out_dir / "sim.log")
         children.append(sim)
         _write_json(out_dir / "hil_processes.json", {
@@ -166,6 +185,8 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
         cable_counters = None
         if cable is not None:
             cable_counters = dataclasses.asdict(cable.counters)
+            if cable_fault is not None:
+                cable_counters["byte_faults"] = {d: c.as_dict() for d, c in cable_fault.counters.items()}
             cable.stop()
     end_to_end_s = time.perf_counter() - wall_start
     codes = {child.name: child.returncode for child in children}
@@ -278,4 +299,10 @@ def link_stats(sim: dict, ap: dict, realtime: bool, cable_counters: dict | None 
     }
     if cable_counters is not None:
         out["null_modem"] = cable_counters
+    faults = {side: stats["link_faults"] for side, stats in (("sim", sim), ("autopilot", ap)) if "link_faults" in stats}
+    if faults:
+        out["faults_injected"] = faults
+    signing = {side: stats["hil_signing"] for side, stats in (("sim", sim), ("autopilot", ap)) if "hil_signing" in stats}
+    if signing:
+        out["signing"] = signing
     return out

@@ -4,6 +4,7 @@
                   [--lockstep | --realtime] [--gains NAME] [--arith float|fixed] [--param NAME=VALUE ...]
                   [--params FILE] [--params-out FILE] [--gcs URL|none]
                   [--out DIR] [--duration-s S] [--exit-on-complete]
+                  [--fault SPEC] [--signing-key FILE] [--gcs-signing-key FILE] [--gcs-sysids LIST]
 
 The composition root: parse the command line, load the mission (QGC WPL), parameters (defaults, then
 --params FILE, then each --param) and gains, open the HIL link and the ground-station link (--gcs,
@@ -75,6 +76,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="exit when this parent process dies (set by auv-hil run)")
     p.add_argument("--no-rt", action="store_true",
                    help="real time: do not apply SCHED_FIFO, mlockall, timer slack, GC freeze")
+    p.add_argument("--fault", metavar="SPEC", default=None,
+                   help="inject faults on the HIL link, e.g. loss=0.1,dup=0.02,reorder=0.02,delay-ms=50,"
+                        "jitter-ms=20,corrupt=0.01,seed=7 (docs/faults.md)")
+    p.add_argument("--signing-key", type=Path, metavar="FILE",
+                   help="sign the HIL link with this key file; unsigned or wrongly signed frames are refused "
+                        "(docs/security.md)")
+    p.add_argument("--gcs-signing-key", type=Path, metavar="FILE",
+                   help="sign the ground-station link; mission, parameter and command traffic accepted only "
+                        "signed (policy gcs, docs/security.md)")
+    p.add_argument("--gcs-sysids", metavar="LIST",
+                   help="ground-station system ids accepted, e.g. 255,250-254 (others refused and counted)")
     return p
 
 
@@ -129,6 +141,42 @@ def load_setup(args):
         raise UsageError(str(exc)) from exc
 
 
+def check_link_options(args) -> None:
+    """UsageError naming a bad --fault spec, key file or --gcs-sysids list before any link is opened."""
+    from firmware_iface.fault_injection import FaultSpec
+    from firmware_iface.frame_filters import SysidAllowList
+    from firmware_iface.signing import SigningKeyError, load_key_file
+
+    if args.fault:
+        try:
+            FaultSpec.parse(args.fault)
+        except ValueError as exc:
+            raise UsageError(f"--fault: {exc}") from exc
+    for option, path in (("--signing-key", args.signing_key), ("--gcs-signing-key", args.gcs_signing_key)):
+        if path is not None:
+            try:
+                load_key_file(path)
+            except (SigningKeyError, OSError) as exc:
+                raise UsageError(f"{option}: {exc}") from exc
+    if args.gcs_sysids is not None:
+        try:
+            SysidAllowList.parse(args.gcs_sysids)
+        except ValueError as exc:
+            raise UsageError(f"--gcs-sysids: {exc}") from exc
+
+
+def _link_guards(extra: dict, link, hil_signing, gcs_allow, gcs_signing) -> None:
+    """The fault, signing and allow-list counters into autopilot_stats.json (read at the end of the run)."""
+    if hasattr(link, "fault_stats"):
+        extra["link_faults"] = link.fault_stats()
+    if hil_signing is not None:
+        extra["hil_signing"] = hil_signing.stats()
+    if gcs_allow is not None:
+        extra["gcs_sysids"] = gcs_allow.stats()
+    if gcs_signing is not None:
+        extra["gcs_signing"] = gcs_signing.stats()
+
+
 def _write_ready_file(path: Path, link) -> None:
     info = {"pid": os.getpid(), "link": link.url}
     address = getattr(link, "local_address", None)
@@ -156,9 +204,11 @@ def main(argv=None) -> int:
         if args.duration_s is not None and not (args.duration_s > 0 and args.duration_s < 1e7):
             raise UsageError(f"--duration-s {args.duration_s}: must be a positive number of seconds")
         cfg, home = load_setup(args)
+        check_link_options(args)
+        from firmware_iface.fault_injection import wrap_link
         from firmware_iface.links import LinkOpenError, open_link
         try:
-            link = open_link(args.link)
+            link = wrap_link(open_link(args.link), args.fault)
         except (ValueError, LinkOpenError) as exc:
             raise UsageError(str(exc)) from exc
         gcs_link = None
@@ -189,23 +239,31 @@ def _open_tlog(out: Path | None, name: str):
 
 
 def _gcs_bridge(args, cfg, home, gcs_link, tlog):
-    """The GcsService on the --gcs link, with the process's parameters, mission and home."""
+    """(GcsBridge, allow-list or None, LinkSigning or None): the GcsService on the --gcs link, with the
+    process's parameters, mission and home, behind --gcs-sysids and --gcs-signing-key."""
     from autopilot.app.gcs_link import GcsBridge
     from firmware_iface.codec import MavEndpoint
+    from firmware_iface.frame_filters import attach_sysid_allowlist
     from firmware_iface.gcs_service import GcsService
+    from firmware_iface.signing import attach_signing
     from firmware_iface.hil_contract import AUTOPILOT_COMPONENT_ID, AUTOPILOT_SYSTEM_ID
 
     endpoint = MavEndpoint(gcs_link, AUTOPILOT_SYSTEM_ID, AUTOPILOT_COMPONENT_ID,
                            frame_tap=tlog.tap if tlog is not None else None)
+    # The allow-list first: a frame from a foreign system id is refused before its signature is checked.
+    allow = attach_sysid_allowlist(endpoint, args.gcs_sysids)
+    signing = attach_signing(endpoint, args.gcs_signing_key, policy="gcs")
     service = GcsService(endpoint, cfg.params, cfg.mission, home)
-    return GcsBridge(service, params_path=args.params_out or args.params)
+    return GcsBridge(service, params_path=args.params_out or args.params), allow, signing
 
 
 def _serve(args, cfg, home, link, gcs_link, stop) -> int:
     from firmware_iface.codec import MavEndpoint
     from firmware_iface.hil_contract import AUTOPILOT_COMPONENT_ID, AUTOPILOT_SYSTEM_ID
+    from firmware_iface.signing import attach_signing
 
     edge = None
+    hil_signing = gcs_allow = gcs_signing = None
     rt_record = None
     tlogs = []
     extra: dict = {"argv": sys.argv[1:], "pid": os.getpid()}
@@ -215,11 +273,12 @@ def _serve(args, cfg, home, link, gcs_link, stop) -> int:
         tlogs.append(hil_tlog)
         endpoint = MavEndpoint(link, AUTOPILOT_SYSTEM_ID, AUTOPILOT_COMPONENT_ID,
                                frame_tap=hil_tlog.tap if hil_tlog is not None else None)
+        hil_signing = attach_signing(endpoint, args.signing_key, policy="strict")
         gcs = None
         if gcs_link is not None:
             gcs_tlog = _open_tlog(args.out, "gcs.tlog")
             tlogs.append(gcs_tlog)
-            gcs = _gcs_bridge(args, cfg, home, gcs_link, gcs_tlog)
+            gcs, gcs_allow, gcs_signing = _gcs_bridge(args, cfg, home, gcs_link, gcs_tlog)
         if args.lockstep:
             from autopilot.app.hil_lockstep import LockstepEdge
             edge = LockstepEdge(endpoint, cfg, now_ns=time.monotonic_ns, perf_ns=time.perf_counter_ns, gcs=gcs)
@@ -253,6 +312,7 @@ def _serve(args, cfg, home, link, gcs_link, stop) -> int:
         status = 3
     finally:
         try:
+            _link_guards(extra, link, hil_signing, gcs_allow, gcs_signing)
             _write_outputs(args.out, edge, extra)
         finally:
             if rt_record is not None:

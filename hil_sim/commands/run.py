@@ -22,6 +22,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="udp / pty: both processes on the wall clock (default lockstep, as fast as it computes)")
     parser.add_argument("--duration-s", type=float, metavar="S",
                         help="simulated time limit (default: the scenario's time_limit_s)")
+    parser.add_argument("--fault", metavar="SPEC",
+                        help="udp / pty: inject faults on the HIL link, e.g. loss=0.05,delay-ms=50,jitter-ms=20,"
+                             "corrupt=0.01,seed=7 (pty: loss, dup, corrupt per byte on the cable; docs/faults.md)")
+    parser.add_argument("--fault-side", choices=("sim", "autopilot", "both"), default="sim",
+                        help="udp: which process wraps its link with --fault (default sim; both = twice per way)")
     parser.add_argument("--json", action="store_true", help="print metrics.json instead of the summary")
 
 
@@ -87,6 +92,17 @@ def run(args: argparse.Namespace) -> int:
 
     if args.realtime and args.link == "inproc":
         raise CommandLineError("--realtime needs --link udp or pty (the in-process loop runs in simulated time)")
+    if args.fault and args.link == "inproc":
+        raise CommandLineError("--fault needs --link udp or pty (the in-process loop has no link)")
+    if args.fault:
+        from firmware_iface.fault_injection import FaultSpec, byte_fault
+        try:
+            if args.link == "pty":
+                byte_fault(args.fault)        # the cable takes byte faults only
+            else:
+                FaultSpec.parse(args.fault)
+        except ValueError as exc:
+            raise CommandLineError(f"--fault: {exc}") from exc
     if args.duration_s is not None and not (math.isfinite(args.duration_s) and args.duration_s > 0):
         raise CommandLineError(f"--duration-s {args.duration_s}: must be a positive number of seconds")
     try:
@@ -106,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             from hil_sim.run_hil import run_two_process
             record = run_two_process(scenario, setup, link=args.link, out_dir=out, realtime=args.realtime,
-                                     scenario_ref=args.scenario)
+                                     scenario_ref=args.scenario, fault=args.fault, fault_side=args.fault_side)
     except (GainsError, MissionError, FileNotFoundError, HilRunError) as exc:
         raise CommandLineError(str(exc)) from exc
     metrics = write_run_folder(record, out)

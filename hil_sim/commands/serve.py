@@ -2,6 +2,7 @@
 
     auv-sim --link udpout:127.0.0.1:14560 [--lockstep | --realtime] [--scenario paper-current]
             [--current-kn KN --current-toward-deg DEG] [--out DIR] [--duration-s S] [--noise-seed N ...]
+            [--fault SPEC] [--signing-key FILE] [--session N]
 
 Exit status: 0 stopped normally (mission complete, duration), 2 a bad command line, file or an
 over-budget serial configuration (one line says what to lower), 3 the autopilot was silent in lockstep
@@ -72,6 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fault", metavar="SPEC", default=None,
                    help="inject faults on the HIL link, e.g. loss=0.1,dup=0.02,reorder=0.02,delay-ms=50,"
                         "jitter-ms=20,corrupt=0.01,seed=7 (docs/faults.md)")
+    p.add_argument("--signing-key", type=Path, metavar="FILE",
+                   help="sign the HIL link with this key file; unsigned or wrongly signed frames are refused "
+                        "(docs/security.md)")
     p.add_argument("--session", type=int, metavar="N", help="session number 0..255 (default random)")
     p.add_argument("--parent-pid", type=int, metavar="PID", help="exit when this parent process dies")
     p.add_argument("--no-rt", action="store_true",
@@ -167,11 +171,18 @@ def run(args: argparse.Namespace) -> int:
     from hil_sim.server import LockstepTimeout, SimServer
     from hil_sim.tlog import TlogWriter
 
+    from firmware_iface.signing import SigningKeyError, attach_signing, load_key_file
+
     if args.fault:
         try:
             FaultSpec.parse(args.fault)
         except ValueError as exc:
             raise CommandLineError(f"--fault: {exc}") from exc
+    if args.signing_key is not None:
+        try:
+            load_key_file(args.signing_key)
+        except (SigningKeyError, OSError) as exc:
+            raise CommandLineError(f"--signing-key: {exc}") from exc
     try:
         link = wrap_link(open_link(args.link), args.fault)
     except (ValueError, LinkOpenError) as exc:
@@ -184,12 +195,14 @@ def run(args: argparse.Namespace) -> int:
     rt_record = None
     status = 0
     server = None
+    signing = None
     try:
         if args.out is not None:
             args.out.mkdir(parents=True, exist_ok=True)
             tlog = TlogWriter(args.out / "hil_sim.tlog")
         endpoint = MavEndpoint(link, SIMULATOR_SYSTEM_ID, SIMULATOR_COMPONENT_ID,
                                frame_tap=tlog.tap if tlog is not None else None)
+        signing = attach_signing(endpoint, args.signing_key, policy="strict")
         server = SimServer(config, endpoint, stop=stop)
         if not config.lockstep and not args.no_rt:
             from autopilot.app.realtime import GcGuard, apply_realtime
@@ -214,6 +227,8 @@ def run(args: argparse.Namespace) -> int:
             if server is not None and args.out is not None:
                 if hasattr(link, "fault_stats"):
                     server.extra["link_faults"] = link.fault_stats()
+                if signing is not None:
+                    server.extra["hil_signing"] = signing.stats()
                 server.write_outputs(args.out)
         finally:
             if tlog is not None:
