@@ -36,7 +36,7 @@ def _run_wall(rate_hz, seconds, slow_frame=None, slow_ns=0):
 
     period = period_for_rate_hz(rate_hz)
     ex = Executive([Task("record", 1, 1_000, record), Task("slow", 1, 5_000, slow)],
-                   clock, clock, period)
+                   clock, clock, period, trace_size=4096)
     ex.start(clock.now_ns() + 5 * MS)
     ex.run(until_ns=ex.t0_ns + int(seconds * 1e9))
     return ex, runs, slow_finish
@@ -45,10 +45,14 @@ def _run_wall(rate_hz, seconds, slow_frame=None, slow_ns=0):
 def _check_schedule(ex, runs, period_ns, median_bound_ns, skip_fraction):
     releases = ex.next_frame
     lates = [start - release for _, release, start in runs]
-    # every release is exactly on the grid, and every frame ran inside its own period
+    # every release is exactly on the grid, and the executive started every frame inside its own period
+    # (its own start stamp: a task's stamp can fall after a hypervisor stall that hit between the two)
     assert all(release == ex.t0_ns + (k * period_ns.numerator) // period_ns.denominator
                for k, release, _ in runs)
-    assert all(0 <= late < period_ns for late in lates)
+    trace = ex.trace()
+    assert len(trace) == ex.frames
+    assert all(0 <= start - release < period_ns for _, release, start, _ in trace)
+    assert all(late >= 0 for late in lates)
     assert statistics.median(lates) < median_bound_ns
     assert ex.frames + ex.skips == releases
     assert ex.skips <= skip_fraction * releases
