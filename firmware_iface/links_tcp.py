@@ -68,6 +68,25 @@ class _TcpStream:
         return b"".join(chunks), None
 
 
+def _send_counted(link: Link, stream: "_TcpStream", data: bytes) -> None:
+    """Send all of `data` on `stream`, counting the bytes or the error on `link`."""
+    error = stream.send_all(data, SEND_TIMEOUT_S)
+    if error is None:
+        link._count_out(len(data))
+    else:
+        link._count_send_error(error)
+
+
+def _receive_counted(link: Link, stream: "_TcpStream") -> bytes:
+    """What `stream` has now (b"" if nothing), counting the bytes and any error on `link`."""
+    data, error = stream.receive()
+    if data:
+        link._count_in(len(data))
+    if error is not None:
+        link._count_recv_error(error)
+    return data
+
+
 class TcpClientLink(Link):
     """Connects at open (LinkOpenError if the server is not there within CONNECT_TIMEOUT_S)."""
 
@@ -97,22 +116,13 @@ class TcpClientLink(Link):
         if self._stream.peer_closed:
             self._count_send_error("peer closed the connection")
             return
-        error = self._stream.send_all(data, SEND_TIMEOUT_S)
-        if error is None:
-            self._count_out(len(data))
-        else:
-            self._count_send_error(error)
+        _send_counted(self, self._stream, data)
 
     def recv_bytes(self) -> bytes:
         self._check_open()
         if self._stream.peer_closed:
             return b""
-        data, error = self._stream.receive()
-        if data:
-            self._count_in(len(data))
-        if error is not None:
-            self._count_recv_error(error)
-        return data
+        return _receive_counted(self, self._stream)
 
     def wait_readable(self, timeout_s: float) -> bool:
         self._check_open()
@@ -186,23 +196,14 @@ class TcpServerLink(Link):
         if not self.connected:
             self._count_send_error("no client connected")
             return
-        error = self._stream.send_all(data, SEND_TIMEOUT_S)
-        if error is None:
-            self._count_out(len(data))
-        else:
-            self._count_send_error(error)
+        _send_counted(self, self._stream, data)
 
     def recv_bytes(self) -> bytes:
         self._check_open()
         self._accept_pending()
         if not self.connected:
             return b""
-        data, error = self._stream.receive()
-        if data:
-            self._count_in(len(data))
-        if error is not None:
-            self._count_recv_error(error)
-        return data
+        return _receive_counted(self, self._stream)
 
     def wait_readable(self, timeout_s: float) -> bool:
         self._check_open()
