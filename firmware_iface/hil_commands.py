@@ -29,6 +29,10 @@ CONTROL_TOLERANCE = 1e-6    # a normalised control may exceed 1 by float roundin
 MAV_MODE_FLAG_HIL = mavlink.MAV_MODE_FLAG_HIL_ENABLED
 MAV_MODE_FLAG_ARMED = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
 LOCKSTEP_FLAG = mavlink.HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP
+# This contract's one extension of HIL_ACTUATOR_CONTROLS.flags (MAVLink defines bit 0 only): the answer is
+# from a frame at or after the mission's completion. It travels with the answer the simulator waits for, so
+# a lockstep run ends at the same boundary whatever heartbeats a lossy link drops (docs/hil-interface.md §8).
+MISSION_COMPLETE_FLAG = 1 << 1
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,6 +43,7 @@ class ActuatorSample:
     command: ActuatorCommand
     armed: bool
     lockstep: bool
+    mission_complete: bool = False
 
     @property
     def applied(self) -> ActuatorCommand:
@@ -54,12 +59,14 @@ def _normalise(value: float, full_scale: float, name: str) -> float:
 
 
 def actuator_controls_from_command(command: ActuatorCommand, answers_t_us: int, *, armed: bool,
-                                   lockstep: bool, scaling: ActuatorScaling = DEFAULT_SCALING
+                                   lockstep: bool, mission_complete: bool = False,
+                                   scaling: ActuatorScaling = DEFAULT_SCALING
                                    ) -> mavlink.MAVLink_hil_actuator_controls_message:
     """HIL_ACTUATOR_CONTROLS for one command: controls[0] = rudder / rudder_max, controls[1] =
     stern plane / stern_max, controls[2] = rpm / rpm_max, each clipped to [-1, 1]; channels 3..15
     are 0. time_usec = `answers_t_us`, the time stamp of the state sample this frame used.
-    mode = HIL_ENABLED (| SAFETY_ARMED); flags = LOCKSTEP in lockstep. ValueError on NaN/inf."""
+    mode = HIL_ENABLED (| SAFETY_ARMED); flags = LOCKSTEP in lockstep | MISSION_COMPLETE once the mission is
+    complete. ValueError on NaN/inf."""
     controls = [0.0] * 16
     controls[0] = _normalise(command.rudder_rad, scaling.rudder_max_rad, "rudder_rad")
     controls[1] = _normalise(command.stern_plane_rad, scaling.stern_plane_max_rad, "stern_plane_rad")
@@ -67,7 +74,7 @@ def actuator_controls_from_command(command: ActuatorCommand, answers_t_us: int, 
     mode = MAV_MODE_FLAG_HIL | (MAV_MODE_FLAG_ARMED if armed else 0)
     return mavlink.MAVLink_hil_actuator_controls_message(
         time_usec=checked_time_usec(answers_t_us), controls=controls, mode=mode,
-        flags=LOCKSTEP_FLAG if lockstep else 0,
+        flags=(LOCKSTEP_FLAG if lockstep else 0) | (MISSION_COMPLETE_FLAG if mission_complete else 0),
     )
 
 
@@ -96,7 +103,8 @@ def decode_actuator_controls(msg, scaling: ActuatorScaling = DEFAULT_SCALING) ->
     )
     return ActuatorSample(t_us=int(msg.time_usec), command=command,
                           armed=bool(msg.mode & MAV_MODE_FLAG_ARMED),
-                          lockstep=bool(msg.flags & LOCKSTEP_FLAG)), None
+                          lockstep=bool(msg.flags & LOCKSTEP_FLAG),
+                          mission_complete=bool(msg.flags & MISSION_COMPLETE_FLAG)), None
 
 
 class ActuatorDecoder:

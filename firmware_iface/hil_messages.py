@@ -19,6 +19,7 @@ from firmware_iface.hil_commands import (
     MAV_MODE_FLAG_ARMED,
     MAV_MODE_FLAG_HIL,
     MAVLINK_VERSION_FIELD,
+    MISSION_COMPLETE_FLAG,
     SIMULATOR_CUSTOM_MODE_LOCKSTEP,
     ActuatorDecoder,
     ActuatorSample,
@@ -48,7 +49,7 @@ from firmware_iface.hil_state import (
 
 __all__ = [
     "CONTROL_TOLERANCE", "LOCKSTEP_FLAG", "MAV_MODE_FLAG_ARMED", "MAV_MODE_FLAG_HIL", "MAVLINK_VERSION_FIELD",
-    "SIMULATOR_CUSTOM_MODE_LOCKSTEP", "ActuatorDecoder", "ActuatorSample", "AutopilotMode", "PeerHeartbeat",
+    "MISSION_COMPLETE_FLAG", "SIMULATOR_CUSTOM_MODE_LOCKSTEP", "ActuatorDecoder", "ActuatorSample", "AutopilotMode", "PeerHeartbeat",
     "actuator_controls_from_command", "autopilot_heartbeat", "decode_actuator_controls", "decode_heartbeat",
     "simulator_heartbeat", "MAX_TIME_USEC", "DecodeCounters", "Decoded", "DEFAULT_STATE_LIMITS",
     "ODOMETRY_QUALITY_FAILED", "ODOMETRY_QUALITY_GOOD", "UNKNOWN_COVARIANCE", "GlobalState", "StateDecoder",

@@ -143,6 +143,8 @@ class SimServer:
         self.counters.answers_applied += 1
         if sample.lockstep != self.config.lockstep:
             self.counters.mode_mismatch_answers += 1
+        if sample.mission_complete:
+            self.autopilot_complete = True
         self.last_answer_ns = self.now_ns()
         if self.in_safe_action:
             self.in_safe_action = False

@@ -183,7 +183,8 @@ class HilEdge:
             self.send_heartbeat()
         p0 = self._perf_ns()
         msg = actuator_controls_from_command(cmd, stamp, armed=self.firmware.armed and not self.mission_complete,
-                                             lockstep=self.lockstep, scaling=self.scaling)
+                                             lockstep=self.lockstep, mission_complete=self.mission_complete,
+                                             scaling=self.scaling)
         self.endpoint.send(msg)
         self.busy_ns["encode_send"] += self._perf_ns() - p0
         self.counters.answers_sent += 1

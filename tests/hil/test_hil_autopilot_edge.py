@@ -188,6 +188,10 @@ def test_completion_is_announced_by_heartbeat_before_a_disarmed_answer(bench):
     assert last_answer.get_type() == "HIL_ACTUATOR_CONTROLS"
     sample, _ = decode_actuator_controls(last_answer)
     assert not sample.armed and sample.t_us == edge.mission_complete_t_us
+    # the answer carries the completion too (a lossy link may drop the heartbeat); the earlier ones do not
+    assert sample.mission_complete
+    earlier = [decode_actuator_controls(m)[0] for m in received[:complete_at] if m.get_type() == "HIL_ACTUATOR_CONTROLS"]
+    assert earlier and not any(a.mission_complete for a in earlier)
 
 
 def test_the_simulators_stop_heartbeat_is_noticed(bench):

@@ -30,9 +30,15 @@ def test_a_short_realtime_run_is_paced_within_two_percent_and_reports_step_and_f
         assert all(math.isfinite(stats[k]) and stats[k] >= 0 for k in ("p50", "p99", "max"))
         assert stats["p50"] <= stats["p99"] <= stats["max"]
     assert sim["step_jitter_us"]["count"] == 601
-    # 2 Hz on the autopilot's own clock: 6 s after its first frame -> 12 releases (one may be skipped by a stall)
+    # 2 Hz on the autopilot's own clock. Its frames are released at k * 0.5 s after its first sample; the
+    # simulator's last sample and its stop heartbeat go out 6 s after the first one, within a fraction of a
+    # millisecond of the autopilot's release at 6.0 s. Whether that release runs before the heartbeat is read
+    # is a race, and the stop is checked before each sleep, so one more frame (6.5 s) may run: releases
+    # 0 .. 6.0 s are 13, plus at most one. A late first sample (a stall at start) can cost one at the low end.
+    # A drifting or double-speed clock lands far outside 11 .. 14.
     executive = autopilot["executive"]
-    assert 11 <= executive["frames"] + executive["skips"] <= 13
+    releases = executive["frames"] + executive["skips"]
+    assert 11 <= releases <= 14
     assert metrics["link_stats"]["mode"] == "realtime" and metrics["jitter_us"] == executive["jitter_us"]
     assert sim["control_latency_us"]["count"] >= 10
     assert [pid for pid in child_pids(tmp_path) if pid_alive(pid)] == []

@@ -14,6 +14,7 @@ from firmware_iface.hil_messages import (
     ActuatorDecoder,
     AutopilotMode,
     StateDecoder,
+    MISSION_COMPLETE_FLAG,
     actuator_controls_from_command,
     autopilot_heartbeat,
     decode_actuator_controls,
@@ -246,6 +247,18 @@ def test_disarmed_actuators_are_applied_as_planes_neutral_propeller_stopped():
     assert not sample.armed and not sample.lockstep
     assert sample.command.propeller_rpm > 0
     assert sample.applied == NEUTRAL_STOP
+
+
+def test_the_mission_complete_flag_travels_with_the_answer_beside_the_lockstep_flag():
+    message = actuator_controls_from_command(ActuatorCommand(0.0, 0.0, 0.0), 1_000_000, armed=False,
+                                             lockstep=True, mission_complete=True)
+    (wire,) = over_the_wire(message)
+    assert wire.flags == mavlink.HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP | MISSION_COMPLETE_FLAG == 3
+    sample, _ = decode_actuator_controls(wire)
+    assert sample.mission_complete and sample.lockstep
+    (plain,) = over_the_wire(actuator_controls_from_command(ActuatorCommand(0.0, 0.0, 0.0), 0, armed=True,
+                                                            lockstep=False))
+    assert plain.flags == 0 and not decode_actuator_controls(plain)[0].mission_complete
 
 
 def test_custom_scaling_is_a_link_parameter():
