@@ -25,6 +25,18 @@ TANH_KNOT_STEP = 0.25
 TANH_KNOTS = 24
 TANH_RANGE = TANH_KNOT_STEP * TANH_KNOTS
 
+# sin and cos on [-pi/2, pi/2] as their Taylor polynomials (odd to x^9, even to x^10) written in
+# y = x * 2/pi (|y| <= 1, so no coefficient is too small for Q16.16), evaluated by Horner in y^2; the rest of
+# (-pi, pi] by symmetry about +-pi/2. Truncation error at pi/2: 3.6e-6 (sin), 4.7e-7 (cos); in Q16.16 the
+# rounding of the coefficients and of each product adds a few 1e-5 (tests/autopilot/test_trig_approx.py).
+_HALF_PI = math.pi / 2.0
+SIN_COEFFS = tuple((-1) ** k * _HALF_PI ** (2 * k + 1) / math.factorial(2 * k + 1) for k in range(5))
+COS_COEFFS = tuple((-1) ** k * _HALF_PI ** (2 * k) / math.factorial(2 * k) for k in range(6))
+# asin on [-ASIN_ARG_MAX, ASIN_ARG_MAX] as its series to x^9 (error 7.3e-4 rad at 0.7, 0.04 deg); the
+# argument is clamped there (asin(0.7) = 44.4 deg, beyond any crab angle this autopilot holds).
+ASIN_COEFFS = (1.0, 1.0 / 6.0, 3.0 / 40.0, 5.0 / 112.0, 35.0 / 1152.0)
+ASIN_ARG_MAX = 0.7
+
 
 @dataclass(frozen=True)
 class TanhPiece:
@@ -54,6 +66,12 @@ class Arith:
     tanh_inv_step: Any
     tanh_range: Any
     tanh_pieces: tuple
+    half_pi: Any
+    two_over_pi: Any
+    sin_coeffs: tuple
+    cos_coeffs: tuple
+    asin_coeffs: tuple
+    asin_arg_max: Any
 
     def vec(self, values) -> tuple:
         """A tuple of numbers of this arithmetic (config time only)."""
@@ -94,6 +112,12 @@ def _make_arith(name: str, num, unit, to_float, is_saturated, trunc_int) -> Arit
         tanh_inv_step=num(1.0 / TANH_KNOT_STEP),
         tanh_range=num(TANH_RANGE),
         tanh_pieces=_hermite_pieces(num),
+        half_pi=num(math.pi / 2.0),
+        two_over_pi=num(2.0 / math.pi),
+        sin_coeffs=tuple(num(c) for c in SIN_COEFFS),
+        cos_coeffs=tuple(num(c) for c in COS_COEFFS),
+        asin_coeffs=tuple(num(c) for c in ASIN_COEFFS),
+        asin_arg_max=num(ASIN_ARG_MAX),
     )
 
 
@@ -160,6 +184,35 @@ def tanh_approx(ar: Arith, x):
         t = mag - piece.x0
         y = piece.c0 + t * (piece.c1 + t * (piece.c2 + t * piece.c3))
     return -y if x < ar.zero else y
+
+
+def _horner(coeffs: tuple, x2):
+    acc = coeffs[-1]
+    for c in coeffs[-2::-1]:
+        acc = c + x2 * acc
+    return acc
+
+
+def sin_cos_approx(ar: Arith, x):
+    """(sin x, cos x) for x in (-pi, pi] (wrap first) by polynomials; multiply, add and compare only."""
+    cos_sign_negative = False
+    if x > ar.half_pi:
+        x = ar.pi - x
+        cos_sign_negative = True
+    elif x < -ar.half_pi:
+        x = -ar.pi - x
+        cos_sign_negative = True
+    y = x * ar.two_over_pi
+    y2 = y * y
+    s = y * _horner(ar.sin_coeffs, y2)
+    c = _horner(ar.cos_coeffs, y2)
+    return s, (-c if cos_sign_negative else c)
+
+
+def asin_approx(ar: Arith, x):
+    """asin(x) by its series, x clamped to +-ASIN_ARG_MAX first; returns (angle, clamped)."""
+    x, clamped = clamp_sym(x, ar.asin_arg_max)
+    return x * _horner(ar.asin_coeffs, x * x), clamped
 
 
 def only_shrink(old, candidate, saturated: bool):

@@ -25,6 +25,9 @@ import math
 from dataclasses import dataclass, fields, replace
 
 from autopilot.arith import Arith, get_arith, wrap_pi
+from autopilot.current_observer import (CurrentObserverParams, CurrentObserverState, crab_angle,
+                                        current_observer_step, initial_current_observer_state,
+                                        make_current_observer_params)
 from autopilot.fixed_point import Q16_16
 from autopilot.gains import Gains, load_gains
 from autopilot.guidance import (MODE_NAMES, GuidanceParams, GuidanceState, guidance_step, initial_guidance_state,
@@ -67,6 +70,7 @@ class FrameConfig:
     speed: SpeedParams
     seq: SequencerParams
     u_cruise_m_s: object
+    cur: CurrentObserverParams
 
 
 @dataclass(frozen=True)
@@ -77,6 +81,7 @@ class FrameState:
     guid_v: GuidanceState
     smc_p: PitchSmcState
     speed: SpeedState
+    cur: CurrentObserverState
     sat_events_total: int
 
 
@@ -97,6 +102,9 @@ class FrameInfo:
     theta_corr_rad: float
     psi_com_rad: float
     theta_com_rad: float
+    psi_crab_rad: float
+    current_n_m_s: float
+    current_e_m_s: float
     sigma_heading: float
     sigma_pitch: float
     theta_i_rad_s: float
@@ -151,6 +159,7 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
                                 p["SPD_IMAX_RPM"], dt_s),
         seq=make_sequencer_params(ar, p["WP_RADIUS_M"], p["WP_CAPTURE"], len(legs)),
         u_cruise_m_s=ar.num(p["SPD_CRUISE_M_S"]),
+        cur=make_current_observer_params(ar, p["GUID_CUR_TAU_S"], dt_s, p["SPD_CRUISE_M_S"], p["GUID_CUR_FF"]),
     )
 
 
@@ -159,7 +168,7 @@ def initial_frame_state(cfg: FrameConfig) -> FrameState:
     return FrameState(
         frame_index=0, seq=initial_sequencer_state(), guid_h=initial_guidance_state(cfg.guid_h),
         guid_v=initial_guidance_state(cfg.guid_v), smc_p=initial_pitch_state(cfg.smc_p),
-        speed=initial_speed_state(cfg.speed), sat_events_total=0,
+        speed=initial_speed_state(cfg.speed), cur=initial_current_observer_state(cfg.cur), sat_events_total=0,
     )
 
 
@@ -197,6 +206,8 @@ class GuidanceResult:
     theta_corr: object
     psi_com: object
     theta_com: object
+    cur: CurrentObserverState
+    psi_crab: object
 
 
 def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> GuidanceResult:
@@ -215,12 +226,14 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> Guidan
         guid_h_state = initial_guidance_state(cfg.guid_h)
         guid_v_state = initial_guidance_state(cfg.guid_v)
 
+    cur = current_observer_step(cfg.cur, state.cur, nav.t_us, north, east, numbers[5], numbers[6], numbers[7])
+    psi_crab, _ = crab_angle(cfg.cur, cur, leg.right_n, leg.right_e)
     psi_corr, guid_h, gh_info = guidance_step(cfg.guid_h, guid_h_state, err.d1_m)
     theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, err.d2_m)
-    psi_com = wrap_pi(ar, leg.psi0_rad - psi_corr)
+    psi_com = wrap_pi(ar, leg.psi0_rad + psi_crab - psi_corr)
     theta_com = leg.theta0_rad - theta_corr
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,
-                          psi_corr, theta_corr, psi_com, theta_com)
+                          psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab)
 
 
 def frame_step(cfg: FrameConfig, state: FrameState, nav: NavInput):
@@ -242,11 +255,11 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
     rpm, speed, spd_info = speed_step(cfg.speed, state.speed, cfg.u_cruise_m_s, u)
 
     new_state = FrameState(frame_index=state.frame_index + 1, seq=seq, guid_h=guid_h, guid_v=guid_v,
-                           smc_p=smc_p, speed=speed, sat_events_total=state.sat_events_total)
+                           smc_p=smc_p, speed=speed, cur=g.cur, sat_events_total=state.sat_events_total)
     sat_events = 0
     if ar.name == "fixed":
         observed = (north, east, depth, pitch, heading, u, v, w, q, r, err.d1_m, err.d2_m, err.along_m,
-                    psi_corr, theta_corr, psi_com, theta_com, smc_h_info.sigma, smc_p_info.sigma,
+                    psi_corr, theta_corr, psi_com, theta_com, g.psi_crab, smc_h_info.sigma, smc_p_info.sigma,
                     rudder, stern, rpm)
         sat_events = sum(1 for x in observed if x.sat) + _count_flagged(new_state)
         if sat_events:
@@ -260,6 +273,7 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
         d1_m=f(err.d1_m), d2_m=f(err.d2_m), along_m=f(err.along_m),
         psi0_rad=f(leg.psi0_rad), theta0_rad=f(leg.theta0_rad),
         psi_corr_rad=f(psi_corr), theta_corr_rad=f(theta_corr), psi_com_rad=f(psi_com), theta_com_rad=f(theta_com),
+        psi_crab_rad=f(g.psi_crab), current_n_m_s=f(g.cur.cn_hat_m_s), current_e_m_s=f(g.cur.ce_hat_m_s),
         sigma_heading=f(smc_h_info.sigma), sigma_pitch=f(smc_p_info.sigma),
         theta_i_rad_s=f(smc_p.theta_i_rad_s), u_com_m_s=f(cfg.u_cruise_m_s),
         guid_h_mode=MODE_NAMES[gh_info.mode], guid_v_mode=MODE_NAMES[gv_info.mode],
@@ -272,7 +286,7 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
 
 
 def _substates(state: FrameState):
-    return (state.guid_h, state.guid_v, state.smc_p, state.speed)
+    return (state.guid_h, state.guid_v, state.smc_p, state.speed, state.cur)
 
 
 def _count_flagged(state: FrameState) -> int:
@@ -295,4 +309,4 @@ def _clear_flags(state: FrameState) -> FrameState:
         return replace(sub, **changes) if changes else sub
 
     return replace(state, guid_h=clean(state.guid_h), guid_v=clean(state.guid_v), smc_p=clean(state.smc_p),
-                   speed=clean(state.speed))
+                   speed=clean(state.speed), cur=clean(state.cur))

@@ -6,13 +6,16 @@ frame configuration is built. `ParamSet` is immutable: `with_value` returns a ne
 unknown name, a non-number, a non-finite or out-of-range value, or a fraction for an integer parameter,
 with a ParamError naming the parameter. A new set is swapped in between frames, as a whole.
 
-The guidance gains are starting values for closed-loop tuning. Heading Kp is 0.1 rad/m, above the
-0.03-0.06 first suggested, for a structural reason: in P mode the steady state is |d| = crab / Kp, and
-unless Kp * D_max exceeds the largest steady crab angle (28.9 deg = 0.504 rad on BC with the 1.5 kn
-current) that equilibrium lies outside D_max, so PID mode (the integral) is never entered and the vehicle
-stays about 10 m off the leg. Kp = 0.1 gives 0.5 rad at 5 m. The other defaults (Kd, the vertical gains,
-the speed gains, the 30 m acceptance sphere, about the vehicle's turning radius plus the drift during a
-turn) come from a coarse sweep of closed-loop runs against the plant; see docs/guidance.md.
+The guidance defaults come from closed-loop runs against the plant (docs/guidance.md, "Defaults"): a random
+search over the heading gains, D_max, the limit, the transfer time and the acceptance radius, scored on
+both reference scenarios, then checked on five other currents (0.5-1 kn more or less, 20-90 deg other
+directions). With GUID_CUR_FF = 1 the crab angle comes from the current observer, so heading Kp no longer
+has to hold the crab in P mode, and the integral is only a trim for what the estimate misses (limited to
+2 deg: a larger or faster integral winds up in the overshoot after a sharp turn and costs settled RMS).
+The paper's law alone (GUID_CUR_FF = 0) needs the integral to hold the whole crab: set GUID_H_KI 0.005
+and GUID_H_IMAX_DEG 40 with it (docs/guidance.md); Kp * D_max = 0.6 rad still exceeds the 0.504 rad crab. The 50 m acceptance sphere starts the
+turn early enough for the 33.5 m tactical diameter plus the drift of a 0.77 m/s current during a 129 deg
+turn; a mission needs legs longer than the sphere (see WP_RADIUS_M in docs/guidance.md).
 """
 from __future__ import annotations
 
@@ -42,12 +45,12 @@ class ParamDef:
 
 PARAM_TABLE: tuple = (
     ParamDef("FRAME_PERIOD_MS", "ms", 50, 2000, 500, "control frame period (the laws' dt)", integer=True),
-    ParamDef("GUID_H_KP", "rad/m", 0.0, 1.0, 0.1, "heading guidance proportional gain on d1"),
-    ParamDef("GUID_H_KI", "rad/(m*s)", 0.0, 0.1, 0.005, "heading guidance integral gain (PID mode only)"),
-    ParamDef("GUID_H_KD", "rad*s/m", 0.0, 20.0, 1.0, "heading guidance derivative gain (PID mode only)"),
+    ParamDef("GUID_H_KP", "rad/m", 0.0, 1.0, 0.12, "heading guidance proportional gain on d1"),
+    ParamDef("GUID_H_KI", "rad/(m*s)", 0.0, 0.1, 0.002, "heading guidance integral gain (PID mode only)"),
+    ParamDef("GUID_H_KD", "rad*s/m", 0.0, 20.0, 0.75, "heading guidance derivative gain (PID mode only)"),
     ParamDef("GUID_H_DMAX_M", "m", 0.0, 100.0, 5.0, "|d1| at or below which heading guidance is PID, else P"),
     ParamDef("GUID_H_LIM_DEG", "deg", 1.0, 45.0, 45.0, "limit of the heading correction psi'"),
-    ParamDef("GUID_H_IMAX_DEG", "deg", 0.0, 45.0, 40.0, "limit of the heading integral term"),
+    ParamDef("GUID_H_IMAX_DEG", "deg", 0.0, 45.0, 2.0, "limit of the heading integral term"),
     ParamDef("GUID_V_KP", "rad/m", 0.0, 1.0, 0.06, "pitch guidance proportional gain on d2"),
     ParamDef("GUID_V_KI", "rad/(m*s)", 0.0, 0.1, 0.005, "pitch guidance integral gain (PID mode only)"),
     ParamDef("GUID_V_KD", "rad*s/m", 0.0, 20.0, 0.3, "pitch guidance derivative gain (PID mode only)"),
@@ -55,6 +58,9 @@ PARAM_TABLE: tuple = (
     ParamDef("GUID_V_LIM_DEG", "deg", 1.0, 30.0, 15.0, "limit of the pitch correction theta'"),
     ParamDef("GUID_V_IMAX_DEG", "deg", 0.0, 30.0, 10.0, "limit of the pitch integral term"),
     ParamDef("GUID_BUMP_TAU_S", "s", 0.5, 120.0, 5.0, "decay time of the bumpless mode-transfer term"),
+    ParamDef("GUID_CUR_FF", "enum", 0, 1, 1, "heading about the estimated crab angle: 0 off (paper), 1 on",
+             integer=True),
+    ParamDef("GUID_CUR_TAU_S", "s", 2.0, 600.0, 10.0, "time constant of the ocean-current observer"),
     ParamDef("SMC_FUNC", "enum", 0, 2, SMC_FUNC_SAT, "switching function: 0 sign (paper), 1 sat, 2 tanh",
              integer=True),
     ParamDef("SMC_H_ETA_SCL", "-", 0.0, 10.0, 1.0, "scale on the gains file's heading eta"),
@@ -70,12 +76,17 @@ PARAM_TABLE: tuple = (
     ParamDef("SPD_IMAX_RPM", "rpm", 0.0, 1500.0, 300.0, "limit of the speed integral term"),
     ParamDef("SPD_FF_RPM_MPS", "rpm/(m/s)", 0.0, 2000.0, 795.8, "propeller feedforward, steady rpm per m/s"),
     ParamDef("SPD_RPM_MAX", "rpm", 100.0, 3000.0, 1500.0, "propeller command limit"),
-    ParamDef("WP_RADIUS_M", "m", 1.0, 100.0, 30.0, "acceptance sphere radius around a waypoint"),
+    ParamDef("WP_RADIUS_M", "m", 1.0, 100.0, 50.0, "acceptance sphere radius around a waypoint"),
     ParamDef("WP_CAPTURE", "enum", 0, 2, WP_CAPTURE_EITHER, "capture by 0 sphere, 1 plane, 2 either",
              integer=True),
     ParamDef("FS_TIMEOUT_MS", "ms", 200, 60000, 1500, "nav-input silence before the executive's failsafe",
              integer=True),
 )
+
+# The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs
+# the larger gain and limit. `auv-hil run --param GUID_CUR_FF=0 --param GUID_H_KI=0.005 --param
+# GUID_H_IMAX_DEG=40` flies it; docs/guidance.md compares the two.
+PAPER_LAW_PARAMS = {"GUID_CUR_FF": 0, "GUID_H_KI": 0.005, "GUID_H_IMAX_DEG": 40.0}
 
 PARAM_DEFS = {d.name: d for d in PARAM_TABLE}
 _INDEX = {d.name: i for i, d in enumerate(PARAM_TABLE)}

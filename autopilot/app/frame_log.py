@@ -11,7 +11,8 @@ from pathlib import Path
 
 FRAME_COLUMNS = (
     "t_s", "frame_index", "leg_index", "d1_m", "d2_m", "along_m", "psi0_rad", "theta0_rad",
-    "psi_corr_rad", "theta_corr_rad", "psi_com_rad", "theta_com_rad", "sigma_heading", "sigma_pitch",
+    "psi_corr_rad", "theta_corr_rad", "psi_com_rad", "theta_com_rad", "psi_crab_rad", "current_n_m_s",
+    "current_e_m_s", "sigma_heading", "sigma_pitch",
     "guid_h_mode", "guid_v_mode", "rudder_cmd_rad", "stern_cmd_rad", "rpm_cmd", "reached_index",
     "compute_us",
 )
@@ -39,7 +40,7 @@ class FrameLog:
         self._rows.append((
             t * 1e-6, info.frame_index, info.leg_index, info.d1_m, info.d2_m, info.along_m,
             info.psi0_rad, info.theta0_rad, info.psi_corr_rad, info.theta_corr_rad, info.psi_com_rad,
-            info.theta_com_rad, info.sigma_heading, info.sigma_pitch, info.guid_h_mode, info.guid_v_mode,
+            info.theta_com_rad, info.psi_crab_rad, info.current_n_m_s, info.current_e_m_s, info.sigma_heading, info.sigma_pitch, info.guid_h_mode, info.guid_v_mode,
             cmd.rudder_rad, cmd.stern_plane_rad, cmd.propeller_rpm, info.reached_index, compute_us,
         ))
 

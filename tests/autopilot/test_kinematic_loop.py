@@ -3,7 +3,8 @@
 The vehicle here turns and pitches toward the frame's psi_com / theta_com with a first-order lag
 (tau = 3 s, standing in for the sliding-mode loops), moves at 1.5 m/s through the water and drifts with
 the current; the SMC outputs are not used. This checks the guidance laws and the sequencer together:
-every waypoint captured, the crab angles of the paper's Fig. 8 from the integral, |psi'| <= 45 deg.
+every waypoint captured, the crab angles of the paper's Fig. 8 (from the integral with the paper's law,
+GUID_CUR_FF = 0; from the current observer, the default), |psi'| <= 45 deg.
 The closed loop with the real plant is the bench's job (auv-hil run).
 """
 import dataclasses
@@ -12,10 +13,11 @@ import math
 import pytest
 
 from autopilot.frame import build_frame_config, frame_step, initial_frame_state
-from autopilot.params import ParamSet
+from autopilot.params import PAPER_LAW_PARAMS, ParamSet
 from autopilot.reference import reference_mission, reference_nav
 
 CURRENT_M_S = 0.7717                  # 1.5 kn toward 020 deg
+
 TAU_S = 3.0
 SUBSTEP_S = 0.1
 
@@ -77,16 +79,41 @@ def test_settled_track_errors_are_small_on_every_leg(runs, current):
         assert rms([i.d1_m for i in rows]) <= 0.5 and rms([i.d2_m for i in rows]) <= 0.5, leg
 
 
-def test_crab_angles_follow_the_current_as_in_the_papers_fig_8(runs):
-    # current toward 020 deg: it pushes the vehicle right of the northbound legs AB, CD (psi' > 0, crab to
-    # the west) and left of the eastbound BC (psi' < 0, crab to the south); asin(0.7717 sin(a) / 1.5)
-    mean_deg = [math.degrees(sum(i.psi_corr_rad for i in settled(runs[CURRENT_M_S], leg))
-                             / len(settled(runs[CURRENT_M_S], leg))) for leg in range(3)]
+def _mean_deg(rows, value):
+    return math.degrees(sum(value(i) for i in rows) / len(rows))
+
+
+def _expected_crabs_deg():
+    # current toward 020 deg: it pushes the vehicle right of the northbound legs AB, CD (heading offset to the
+    # west) and left of the eastbound BC (offset to the south); asin(0.7717 sin(a) / 1.5)
     crab_20 = math.degrees(math.asin(CURRENT_M_S * math.sin(math.radians(20.0)) / 1.5))
     crab_70 = math.degrees(math.asin(CURRENT_M_S * math.sin(math.radians(70.0)) / 1.5))
-    assert mean_deg[1] == pytest.approx(-crab_70, abs=3.0)
-    assert mean_deg[0] == pytest.approx(crab_20, abs=3.0) and mean_deg[2] == pytest.approx(crab_20, abs=3.0)
+    return [crab_20, -crab_70, crab_20]
+
+
+def _check_crabs(mean_deg):
+    expected = _expected_crabs_deg()
+    for leg in range(3):
+        assert mean_deg[leg] == pytest.approx(expected[leg], abs=3.0), leg
     assert abs(mean_deg[1]) > abs(mean_deg[0]) and abs(mean_deg[1]) > abs(mean_deg[2])
+
+
+def test_with_the_papers_law_the_integral_learns_the_crab_angles_of_its_fig_8():
+    frames = fly(CURRENT_M_S, params=ParamSet.default().with_values(PAPER_LAW_PARAMS))
+    assert all(i.psi_crab_rad == 0.0 for _, i in frames)
+    _check_crabs([_mean_deg(settled(frames, leg), lambda i: i.psi_corr_rad) for leg in range(3)])
+
+
+def test_with_the_current_observer_the_crab_angles_come_from_the_estimate_and_psi_prime_is_small(runs):
+    frames = runs[CURRENT_M_S]
+    # the heading offset commanded from the course, psi0 - psi_com = psi' - crab, is the paper's psi' of Fig. 8
+    _check_crabs([_mean_deg(settled(frames, leg), lambda i: i.psi_corr_rad - i.psi_crab_rad) for leg in range(3)])
+    _check_crabs([_mean_deg(settled(frames, leg), lambda i: -i.psi_crab_rad) for leg in range(3)])
+    for leg in range(3):
+        assert abs(_mean_deg(settled(frames, leg), lambda i: i.psi_corr_rad)) < 2.0, leg
+    final = frames[-1][1]
+    assert (final.current_n_m_s, final.current_e_m_s) == pytest.approx(
+        (CURRENT_M_S * math.cos(math.radians(20.0)), CURRENT_M_S * math.sin(math.radians(20.0))), abs=0.01)
 
 
 def test_pitch_correction_is_near_zero_on_the_level_leg(runs):

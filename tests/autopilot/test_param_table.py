@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from autopilot.params import NAME_MAX_LEN, PARAM_TABLE, ParamError, ParamSet, param_def
+from autopilot.params import NAME_MAX_LEN, PAPER_LAW_PARAMS, PARAM_TABLE, ParamError, ParamSet, param_def
 
 
 def test_every_name_is_unique_short_and_upper_case():
@@ -28,11 +28,14 @@ def test_defaults_follow_the_paper_and_the_vehicle(name, value):
 
 
 def test_heading_p_mode_can_hold_the_reference_crab_inside_d_max():
-    # in P mode the steady state is |d| = crab / Kp: it must lie inside D_max, or PID is never entered
-    p = ParamSet.default()
+    # without the observer's crab angle, the P-mode steady state is |d| = crab / Kp: it must lie inside
+    # D_max, or PID is never entered; and the paper's law settings let the integral alone hold the crab
     crab_bc_rad = math.asin(0.7717 * math.sin(math.radians(70.0)) / 1.5)
-    assert p["GUID_H_KP"] * p["GUID_H_DMAX_M"] >= crab_bc_rad * 0.99
-    assert crab_bc_rad < math.radians(p["GUID_H_IMAX_DEG"])     # the integral alone can hold it
+    for p in (ParamSet.default(), ParamSet.default().with_values(PAPER_LAW_PARAMS)):
+        assert p["GUID_H_KP"] * p["GUID_H_DMAX_M"] >= crab_bc_rad * 0.99
+    paper_law = ParamSet.default().with_values(PAPER_LAW_PARAMS)
+    assert paper_law["GUID_CUR_FF"] == 0
+    assert crab_bc_rad < math.radians(paper_law["GUID_H_IMAX_DEG"])
 
 
 def test_guidance_gain_defaults_are_modest():
@@ -48,8 +51,10 @@ def test_heading_correction_can_never_be_set_beyond_45_degrees():
 
 def test_with_value_returns_a_new_set_and_leaves_the_old_one_alone():
     old = ParamSet.default()
+    before = old["GUID_H_KP"]
     new = old.with_value("GUID_H_KP", 0.04)
-    assert new["GUID_H_KP"] == 0.04 and old["GUID_H_KP"] == 0.1
+    assert before != 0.04
+    assert new["GUID_H_KP"] == 0.04 and old["GUID_H_KP"] == before
 
 
 @pytest.mark.parametrize("name, value, message", [

@@ -4,6 +4,8 @@ import math
 import numpy as np
 import pytest
 
+from autopilot.params import PAPER_LAW_PARAMS
+
 SCENARIOS = ("paper", "paper-current")
 TRACK_RMS_BAR_M = 0.5
 # Physics of the crab on BC: asin(0.7717 * sin 70deg / 1.5) (DESIGN.md)
@@ -24,18 +26,25 @@ def test_every_waypoint_is_captured(fly, scenario):
 
 
 @pytest.mark.parametrize("scenario, leg", [("paper", "AB"), ("paper", "BC"), ("paper", "CD"),
-                                           ("paper-current", "AB"), ("paper-current", "CD")])
+                                           ("paper-current", "AB"), ("paper-current", "BC"),
+                                           ("paper-current", "CD")])
 def test_settled_cross_track_rms_is_within_the_bar(fly, scenario, leg):
     _, m = fly(scenario)
     assert _legs(m)[leg]["settled_xtrack_rms_m"] <= TRACK_RMS_BAR_M
 
 
-@pytest.mark.xfail(strict=True, reason="known shortfall: after the 129 deg turn onto BC the 0.77 m/s cross current "
-                   "carries the vehicle about 15 m past the leg; it settles about 120 s after the switch, so the "
-                   "60 s settled window still holds the recovery (measured about 4 m RMS; 0.45 m from 120 s)")
-def test_settled_cross_track_rms_on_bc_in_the_current_is_within_the_bar(fly):
-    _, m = fly("paper-current")
+def test_the_current_observer_is_what_brings_bc_within_the_bar(fly):
+    # the paper's law alone (the integral learns the crab after each leg switch) overshoots BC after the
+    # 129 deg turn and is still returning when the settled window opens; the observer's crab angle is there
+    # from the first frame of the leg
+    record, m = fly("paper-current")
+    _, m_paper_law = fly("paper-current", overrides=tuple(PAPER_LAW_PARAMS.items()))
+    assert _legs(m_paper_law)["BC"]["settled_xtrack_rms_m"] > 2 * TRACK_RMS_BAR_M
     assert _legs(m)["BC"]["settled_xtrack_rms_m"] <= TRACK_RMS_BAR_M
+    toward = math.radians(20.0)
+    speed_m_s = 1.5 * 0.514444
+    estimate = (record.frames.column("current_n_m_s")[-1], record.frames.column("current_e_m_s")[-1])
+    assert estimate == pytest.approx((speed_m_s * math.cos(toward), speed_m_s * math.sin(toward)), abs=0.02)
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)

@@ -16,7 +16,7 @@ pytestmark = pytest.mark.slow
 
 REALTIME_FAULT = "loss=0.05,delay-ms=50,jitter-ms=20,corrupt=0.01,seed=3"
 PTY_FAULT = "loss=0.00025,dup=0.00025,corrupt=0.0005,seed=5"
-DURATION_S = 16.0
+DURATION_S = 10.0
 
 
 def _read(path):

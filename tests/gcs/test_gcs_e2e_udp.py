@@ -225,9 +225,10 @@ def test_a_refused_parameter_set_echoes_the_old_value(link, bullet, name, value,
     conn, runner = link
     conn.param_set_send(name, value, parm_type=ptype)
     echo = wait_for(conn, "PARAM_VALUE", condition=lambda m: m.param_id == name)
-    assert echo.param_value == pytest.approx(0.1)
+    old = ParamSet.default()[name]
+    assert echo.param_value == pytest.approx(old)
     assert "param set refused" in statustexts(conn)
-    assert read_param(conn, name).param_value == pytest.approx(0.1)
+    assert read_param(conn, name).param_value == pytest.approx(old)
     assert runner.taken["params"] == []
 
 
@@ -280,7 +281,7 @@ def test_the_service_also_serves_on_udpin_once_the_station_speaks():
         try:
             conn.mav.heartbeat_send(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
             assert conn.wait_heartbeat(timeout=5) is not None
-            assert read_param(conn, "WP_RADIUS_M").param_value == 30.0
+            assert read_param(conn, "WP_RADIUS_M").param_value == ParamSet.default()["WP_RADIUS_M"]
         finally:
             conn.close()
     assert runner.service.stats()["gcs_heartbeats"] == {"255/190": 1}

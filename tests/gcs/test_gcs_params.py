@@ -47,7 +47,7 @@ def test_a_list_is_paced_in_bursts_and_a_new_request_restarts_it():
     assert len(restart) + len(rest) == N
 
 
-@pytest.mark.parametrize("msg, index", [(read("WP_RADIUS_M"), 28), (read(index=0), 0), (read("IGNORED", 3), 3)])
+@pytest.mark.parametrize("msg, index", [(read("WP_RADIUS_M"), [p.name for p in PARAM_TABLE].index("WP_RADIUS_M")), (read(index=0), 0), (read("IGNORED", 3), 3)])
 def test_read_by_name_or_by_index(msg, index):
     proto = ParamProtocol(ParamSet.default())
     out = proto.handle(msg, 0)
@@ -90,8 +90,9 @@ def test_the_table_limits_can_be_set_exactly_through_float32():
 
 def test_setting_the_value_already_in_force_is_echoed_without_a_change():
     proto = ParamProtocol(ParamSet.default())
-    out = proto.handle(param_set("WP_RADIUS_M", 30.0), 0)
-    assert out[0].param_value == 30.0 and proto.take_change() is None
+    in_force = ParamSet.default()["WP_RADIUS_M"]
+    out = proto.handle(param_set("WP_RADIUS_M", in_force), 0)
+    assert out[0].param_value == in_force and proto.take_change() is None
 
 
 BYTEWISE_500 = struct.unpack("<f", struct.pack("<i", 500))[0]     # how PX4 would send an INT32 500

@@ -59,10 +59,14 @@ def _trajectory(current_m_s: float, toward_rad: float, cruise_m_s: float):
             if i % (TRUTH_RATE_HZ // 2) == 0:  # 2 Hz control frames
                 psi_corr = 0.3 * math.exp(-tl / DECAY_S) + crab_rad
                 theta_corr = 0.05 * math.exp(-tl / DECAY_S)
-                frames.append([t, len(frames), k, d1[i], d2[i], SPEED_M_S * tl, leg.course_rad, leg.path_angle_rad,
-                               psi_corr, theta_corr, leg.course_rad - psi_corr, leg.path_angle_rad - theta_corr,
-                               0.0, 0.0, "P" if abs(d1[i]) > 5 else "PID", "PID", rudder[i], stern[i], 1200.0,
-                               k - 1, 30.0])
+                row = dict(t_s=t, frame_index=len(frames), leg_index=k, d1_m=d1[i], d2_m=d2[i],
+                           along_m=SPEED_M_S * tl, psi0_rad=leg.course_rad, theta0_rad=leg.path_angle_rad,
+                           psi_corr_rad=psi_corr, theta_corr_rad=theta_corr,
+                           psi_com_rad=leg.course_rad - psi_corr, theta_com_rad=leg.path_angle_rad - theta_corr,
+                           guid_h_mode="P" if abs(d1[i]) > 5 else "PID", guid_v_mode="PID",
+                           rudder_cmd_rad=rudder[i], stern_cmd_rad=stern[i], rpm_cmd=1200.0, reached_index=k - 1,
+                           compute_us=30.0)
+                frames.append([row.get(name, 0.0) for name in FRAME_COLUMNS])
         t0 += duration_s
     return np.array(rows), frames
 

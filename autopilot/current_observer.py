@@ -1,0 +1,112 @@
+"""Ocean-current observer and the crab angle it gives a leg (an extension of the paper; docs/guidance.md §6).
+
+The navigation gives the position over the ground and the velocity through the water (u, v in the body
+frame, a DVL water track). Their difference is the current. The observer is a second-order position
+observer with the current as a constant bias state:
+
+    predict   p_hat <- p_hat + (v_water_ned(k-1) + v_water_ned(k)) / 2 * dt + c_hat * dt
+    correct   e = p - p_hat;  p_hat <- p_hat + k_pos * e;  c_hat <- c_hat + k_cur * e
+
+per horizontal axis (north, east), with v_water_ned = R(psi) (u, v). With both error-dynamics poles at
+z0 = exp(-dt / tau): k_pos = 1 - z0^2, k_cur = (1 - z0)^2 / dt (config time). Position noise is filtered
+with the time constant tau (default 20 s), so the estimate is smooth enough for a feedforward.
+
+The crab angle for a leg is the heading offset at which the water velocity cancels the current's component
+across the leg: sin(crab) = -(c_hat . right) / U_cruise, crab = asin(...) (a polynomial, argument clamped
+to +-0.7). Heading guidance then commands psi_com = psi0 + crab - psi', so the paper's psi' (and its
++-45 deg limit) acts about the course over the ground instead of the heading, and the integral only has
+to remove what the estimate misses.
+
+Per frame: multiply, add, compare (sin/cos/asin as polynomials, arith.py). A sample interval that is not
+one frame period (a failsafe gap, a restart) re-initialises the position estimate and keeps the current.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from autopilot.arith import Arith, asin_approx, clamp_sym, sin_cos_approx, wrap_pi
+
+# Beyond this the estimate is not believed (a navigation jump): each axis is clamped to it.
+CURRENT_ABS_MAX_M_S = 3.0
+# A cruise speed below this gives no crab angle (sin(crab) = c / U is not meaningful near zero speed).
+CRAB_MIN_SPEED_M_S = 0.2
+
+
+@dataclass(frozen=True)
+class CurrentObserverParams:
+    ar: Arith
+    dt_s: Any
+    half_dt_s: Any
+    k_pos: Any
+    k_cur_per_s: Any
+    current_max_m_s: Any
+    inv_speed_s_m: Any   # 1 / U_cruise, or 0 (no crab) below CRAB_MIN_SPEED_M_S
+    enabled: bool        # GUID_CUR_FF: apply the crab angle to the heading command
+    period_us: int
+    gap_tolerance_us: int
+
+
+@dataclass(frozen=True)
+class CurrentObserverState:
+    has_prev: bool
+    t_prev_us: int
+    pn_hat_m: Any
+    pe_hat_m: Any
+    vn_water_prev_m_s: Any
+    ve_water_prev_m_s: Any
+    cn_hat_m_s: Any
+    ce_hat_m_s: Any
+
+
+def make_current_observer_params(ar: Arith, tau_s: float, dt_s: float, u_cruise_m_s: float,
+                                 enabled: bool) -> CurrentObserverParams:
+    """Config time: observer gains from the time constant tau_s and the frame period dt_s."""
+    if not (tau_s > 0.0 and dt_s > 0.0):
+        raise ValueError("current observer: tau_s and dt_s must be > 0")
+    z0 = math.exp(-dt_s / tau_s)
+    inv_speed = 1.0 / u_cruise_m_s if u_cruise_m_s >= CRAB_MIN_SPEED_M_S else 0.0
+    period_us = int(round(dt_s * 1e6))
+    return CurrentObserverParams(
+        ar=ar, dt_s=ar.num(dt_s), half_dt_s=ar.num(dt_s / 2.0), k_pos=ar.num(1.0 - z0 * z0),
+        k_cur_per_s=ar.num((1.0 - z0) ** 2 / dt_s), current_max_m_s=ar.num(CURRENT_ABS_MAX_M_S),
+        inv_speed_s_m=ar.num(inv_speed), enabled=bool(enabled), period_us=period_us,
+        gap_tolerance_us=period_us // 4)
+
+
+def initial_current_observer_state(p: CurrentObserverParams) -> CurrentObserverState:
+    z = p.ar.zero
+    return CurrentObserverState(has_prev=False, t_prev_us=0, pn_hat_m=z, pe_hat_m=z, vn_water_prev_m_s=z,
+                                ve_water_prev_m_s=z, cn_hat_m_s=z, ce_hat_m_s=z)
+
+
+def current_observer_step(p: CurrentObserverParams, s: CurrentObserverState, t_us: int, north_m, east_m,
+                          heading_rad, u_m_s, v_m_s) -> CurrentObserverState:
+    """One frame: the new state (positions m, velocities m/s, heading rad, in the numbers of p.ar)."""
+    sin_psi, cos_psi = sin_cos_approx(p.ar, wrap_pi(p.ar, heading_rad))
+    vn = u_m_s * cos_psi - v_m_s * sin_psi
+    ve = u_m_s * sin_psi + v_m_s * cos_psi
+    in_step = s.has_prev and abs(t_us - s.t_prev_us - p.period_us) <= p.gap_tolerance_us
+    if not in_step:
+        return CurrentObserverState(has_prev=True, t_prev_us=t_us, pn_hat_m=north_m, pe_hat_m=east_m,
+                                    vn_water_prev_m_s=vn, ve_water_prev_m_s=ve,
+                                    cn_hat_m_s=s.cn_hat_m_s, ce_hat_m_s=s.ce_hat_m_s)
+    pn_pred = s.pn_hat_m + (s.vn_water_prev_m_s + vn) * p.half_dt_s + s.cn_hat_m_s * p.dt_s
+    pe_pred = s.pe_hat_m + (s.ve_water_prev_m_s + ve) * p.half_dt_s + s.ce_hat_m_s * p.dt_s
+    en = north_m - pn_pred
+    ee = east_m - pe_pred
+    cn, _ = clamp_sym(s.cn_hat_m_s + p.k_cur_per_s * en, p.current_max_m_s)
+    ce, _ = clamp_sym(s.ce_hat_m_s + p.k_cur_per_s * ee, p.current_max_m_s)
+    return CurrentObserverState(has_prev=True, t_prev_us=t_us, pn_hat_m=pn_pred + p.k_pos * en,
+                                pe_hat_m=pe_pred + p.k_pos * ee, vn_water_prev_m_s=vn, ve_water_prev_m_s=ve,
+                                cn_hat_m_s=cn, ce_hat_m_s=ce)
+
+
+def crab_angle(p: CurrentObserverParams, s: CurrentObserverState, right_n, right_e):
+    """The heading offset (rad, + = to the right of the course) that holds a leg whose right-hand unit
+    normal is (right_n, right_e) against the estimated current; zero when disabled. Returns (crab, clamped)."""
+    if not p.enabled:
+        return p.ar.zero, False
+    across_m_s = s.cn_hat_m_s * right_n + s.ce_hat_m_s * right_e
+    return asin_approx(p.ar, -across_m_s * p.inv_speed_s_m)
