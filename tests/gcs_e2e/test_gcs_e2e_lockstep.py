@@ -44,9 +44,11 @@ def _terrain_loader(tmp: Path):
 def session(tmp_path_factory):
     out = tmp_path_factory.mktemp("gcs_lockstep")
     params_file = out / "start.parm"
-    params_file.write_text("# test\nGUID_H_KP 0.1\n")
+    params_file.write_text("# test\nGUID_H_KP 0.1\n")     # not the default: the file must be what is flown
     facts: dict = {"out": out, "params_file": params_file}
-    with GcsSession(out, autopilot_args=("--params", str(params_file))) as s:
+    # the run's declared setup says the same, so the bench's check of what was flown agrees with the file
+    with GcsSession(out, autopilot_args=("--params", str(params_file)),
+                    param_overrides=(("GUID_H_KP", 0.1),)) as s:
         facts["heartbeat"] = s.wait_recorded("HEARTBEAT", lambda m: m.get_srcSystem() == 1)
         s.conn.target_system, s.conn.target_component = 1, 1
         facts["download_before"] = _points(download(s.conn), out)

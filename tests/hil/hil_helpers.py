@@ -18,6 +18,10 @@ from hil_sim.scenario import load_scenario
 # within 1 mm (10x the log's resolution), angles within 1e-3 deg, capture times within one plant step,
 # command statistics within a small fraction.
 LENGTH_TOL_M = 1e-3
+# The miss distance at a capture is a distance to the waypoint, so it also holds the along-track position,
+# which no law feeds back: a float32 difference in the surge speed (1.2e-7 m/s at 1.5 m/s) integrates over
+# the whole mission. Measured: 1.6e-3 m at D of paper after 550 s (track errors: 4e-4 m at most).
+MISS_TOL_M = 5e-3
 ANGLE_TOL_DEG = 1e-3
 TIME_TOL_S = 0.01 + 1e-9
 REVERSALS_TOL_PER_MIN = 0.5
@@ -52,7 +56,7 @@ def tracking_differences(a: dict, b: dict) -> list[str]:
         if (wa["t_s"] is None) != (wb["t_s"] is None) or \
                 (wa["t_s"] is not None and abs(wa["t_s"] - wb["t_s"]) > TIME_TOL_S):
             problems.append(f"waypoint {wa['name']} captured at {wa['t_s']} vs {wb['t_s']} s")
-        if wa["miss_distance_m"] is not None and abs(wa["miss_distance_m"] - wb["miss_distance_m"]) > LENGTH_TOL_M:
+        if wa["miss_distance_m"] is not None and abs(wa["miss_distance_m"] - wb["miss_distance_m"]) > MISS_TOL_M:
             problems.append(f"waypoint {wa['name']} miss {wa['miss_distance_m']} vs {wb['miss_distance_m']} m")
     if len(a["legs"]) != len(b["legs"]):
         problems.append(f"{len(a['legs'])} legs vs {len(b['legs'])}")
