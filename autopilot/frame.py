@@ -163,6 +163,25 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
     )
 
 
+def legs_within_capture_radius(mission: Mission, params: ParamSet) -> list[tuple[int, float]]:
+    """(leg index, 3-D length m) of every leg not longer than WP_RADIUS_M: its end is inside the acceptance
+    sphere as soon as the leg starts, so it is captured at once (config time; the edges warn about it)."""
+    radius = params["WP_RADIUS_M"]
+    points = [wp.as_tuple() for wp in mission.waypoints]
+    short = []
+    for i in range(len(points) - 1):
+        length = math.dist(points[i], points[i + 1])
+        if length <= radius:
+            short.append((i, length))
+    return short
+
+
+def describe_short_legs(short: list[tuple[int, float]], radius_m: float) -> str:
+    """One line for a log or a STATUSTEXT: which legs are inside the acceptance sphere."""
+    legs = ", ".join(f"{i} ({length:.0f} m)" for i, length in short)
+    return f"legs not longer than WP_RADIUS_M {radius_m:g} m, captured at once: {legs}"
+
+
 def initial_frame_state(cfg: FrameConfig) -> FrameState:
     """State before the first frame: on leg 0, every integrator empty."""
     return FrameState(

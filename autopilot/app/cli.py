@@ -299,6 +299,10 @@ def _serve(args, cfg, home, link, gcs_link, stop) -> int:
         logging.getLogger(PROG).info("serving %s in %s (mission of %d waypoints), ground station %s", link.url,
                                      "lockstep" if args.lockstep else "real time", len(cfg.mission.waypoints),
                                      gcs_link.url if gcs_link is not None else "none")
+        from autopilot.frame import describe_short_legs, legs_within_capture_radius
+        short = legs_within_capture_radius(cfg.mission, cfg.params)
+        if short:
+            logging.getLogger(PROG).warning(describe_short_legs(short, cfg.params["WP_RADIUS_M"]))
         reason = edge.run(stop, duration_s=args.duration_s, exit_on_complete=args.exit_on_complete,
                           exit_when_sim_stops=args.exit_when_sim_stops)
         extra["stop_reason"] = reason

@@ -38,8 +38,8 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from autopilot.frame import FrameConfig, build_frame_config
-from firmware_iface.gcs_common import SEVERITY_ERROR, SEVERITY_NOTICE
+from autopilot.frame import FrameConfig, build_frame_config, describe_short_legs, legs_within_capture_radius
+from firmware_iface.gcs_common import SEVERITY_ERROR, SEVERITY_NOTICE, SEVERITY_WARNING
 from firmware_iface.gcs_param_file import format_param_file
 
 log = logging.getLogger("auv-autopilot")
@@ -190,6 +190,8 @@ class GcsBridge:
             return
         self._staged.cfg = cfg
         self.counters["param_sets_prepared"] += 1
+        if params["WP_RADIUS_M"] != base.params["WP_RADIUS_M"]:
+            self._warn_short_legs(cfg)
         self._save(params)
 
     def _refuse_params(self, in_force, reason: str) -> None:
@@ -216,6 +218,16 @@ class GcsBridge:
         self.counters["missions_prepared"] += 1
         self.service.statustext(SEVERITY_NOTICE, f"new mission of {len(update.mission.waypoints)} waypoints: "
                                                  "sequencer restarts at its first leg")
+        self._warn_short_legs(cfg)
+
+    def _warn_short_legs(self, cfg: FrameConfig) -> None:
+        """A leg inside the acceptance sphere is flown as a skip: accepted (it is a valid mission), but said."""
+        short = legs_within_capture_radius(cfg.mission, cfg.params)
+        if short:
+            self.counters["short_leg_warnings"] += 1
+            text = describe_short_legs(short, cfg.params["WP_RADIUS_M"])
+            log.warning(text)
+            self.service.statustext(SEVERITY_WARNING, text)
 
     def _steer(self, leg: int) -> None:
         try:

@@ -34,6 +34,7 @@ class Rig:
                                  perf_ns=time.perf_counter_ns, gcs=self.bridge)
         self.gcs = MavEndpoint(gcs_station, *GCS_ID)
         self.t_us = 0
+        self.seen: list = []           # every message the station received through send()
 
     def frame(self, **nav_changes):
         nav = nav_sample(t_us=self.t_us, **nav_changes)
@@ -44,7 +45,9 @@ class Rig:
     def send(self, msg) -> list:
         self.gcs.send(msg)
         self.frame()
-        return self.gcs.poll()
+        replies = self.gcs.poll()
+        self.seen += replies
+        return replies
 
     def command(self, command: int, p1: float) -> list:
         return self.send(mavlink.MAVLink_command_long_message(1, 1, command, 0, p1, 0, 0, 0, 0, 0, 0))
@@ -149,3 +152,23 @@ def test_set_current_steers_the_sequencer_and_announces_only_what_is_captured_af
     rig.frame(north_m=c[0], east_m=c[1], depth_m=c[2])
     reached = [m.seq for m in rig.gcs.poll() if m.get_type() == "MISSION_ITEM_REACHED"]
     assert reached == [3]
+
+
+def test_a_mission_with_a_leg_inside_the_acceptance_sphere_is_flown_but_the_station_is_warned():
+    rig = Rig()
+    rig.frame()
+    short = [PAPER_POINTS[0], PAPER_POINTS[1], (PAPER_POINTS[1][0] + 30.0, PAPER_POINTS[1][1], PAPER_POINTS[1][2])]
+    assert rig.upload(mission_items(short)) == mavlink.MAV_MISSION_ACCEPTED
+    rig.send(mavlink.MAVLink_heartbeat_message(6, 8, 0, 0, 0, 3))
+    texts = [m for m in rig.seen if m.get_type() == "STATUSTEXT"]
+    warned = [m for m in texts if m.severity == mavlink.MAV_SEVERITY_WARNING]
+    assert warned and "WP_RADIUS_M" in "".join(m.text for m in warned)
+    assert rig.bridge.counters["short_leg_warnings"] == 1
+    rig.frame()
+    assert rig.edge.cfg.mission is not None and len(rig.edge.cfg.mission.waypoints) == 3   # accepted, flown
+
+
+def test_the_long_legs_of_the_paper_mission_raise_no_warning():
+    from autopilot.frame import legs_within_capture_radius
+    assert legs_within_capture_radius(PAPER, ParamSet.default()) == []
+    assert legs_within_capture_radius(PAPER, ParamSet.default().with_value("WP_RADIUS_M", 100.0)) == []
