@@ -4,8 +4,9 @@
     state = initial_frame_state(cfg)
     cmd, state, info = frame_step(cfg, state, nav)                     # once per frame (FRAME_PERIOD_MS)
 
-All trig, sqrt and division happens in build_frame_config: the geometry of every leg (and of the hold
-leg after the last waypoint) is computed there, so a leg switch inside a frame is a table look-up.
+All library trig, sqrt and division happens in build_frame_config: the geometry of every leg (and of the
+hold leg after the last waypoint) is computed there, so a leg switch inside a frame is a table look-up. Per
+frame, the current observer's sin/cos of the heading and the crab angle's asin are polynomials (arith.py).
 Each law is called exactly once per frame; the track errors are evaluated a second time only in the frame
 in which a waypoint is captured (on the new leg), and guidance starts the new leg from a fresh state
 (no integral, no derivative history), while the pitch law's theta_I (a trim, not a track property) is kept.
