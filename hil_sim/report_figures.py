@@ -201,8 +201,10 @@ def track_3d(plt, runs, elev_deg=15.0, azim_deg=-35.0):
 
 # ------------------------------------------------------------------------------- Figs. 7-10: responses
 
-def _response(plt, runs, angle_col, com_col, ref_col, corr_col, limit_param, what, expected=None):
-    """Angle with its command and the leg reference (top); the guidance correction with its limit (bottom)."""
+def _response(plt, runs, angle_col, com_col, ref_col, corr_col, limit_param, what, expected=None, feedforward_col=None):
+    """Angle with its command and the leg reference (top); the correction ref − com with the guidance's limit
+    (bottom). With `feedforward_col` (the heading's crab angle from the current observer) the correction is
+    the guidance's own part minus it, and the guidance's part is drawn thin beside it."""
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(14, 8), sharex=True, layout="constrained",
                                       height_ratios=(3, 2))
     sym, ref_name = what
@@ -216,8 +218,16 @@ def _response(plt, runs, angle_col, com_col, ref_col, corr_col, limit_param, wha
                  color=st["color"], ls=st["ls"], marker=".", ms=2, label=f"{sym}_com {run.label}")
         top.step(t_f, near_deg(run.frames[ref_col], angle_at_frames), where="post", lw=1.2, color="k",
                  ls=st["ls"], alpha=0.7, label=f"{ref_name} {run.label}")
-        bottom.step(t_f, _rad2deg(run.frames[corr_col]), where="post", lw=1.3, **st,
-                    label=f"{sym}' commanded, {run.label}")
+        corr = np.asarray(run.frames[corr_col], dtype=float)
+        ff = None if feedforward_col is None else np.asarray(run.frames[feedforward_col], dtype=float)
+        if ff is not None and np.any(ff != 0.0):
+            bottom.step(t_f, _rad2deg(corr - ff), where="post", lw=1.3, **st,
+                        label=f"{ref_name.split()[0]} − {sym}_com = {sym}' − crab, {run.label}")
+            bottom.step(t_f, _rad2deg(corr), where="post", lw=0.7, alpha=0.7, color=st["color"], ls=":",
+                        label=f"{sym}' of the guidance law, {run.label}")
+        else:
+            bottom.step(t_f, _rad2deg(corr), where="post", lw=1.3, **st,
+                        label=f"{sym}' commanded, {run.label}")
         _mark_reached(top, run, st, label_top=True)
         _mark_reached(bottom, run, st, label_top=False)
         if expected is not None and run.current_speed_m_s > 0:
@@ -226,14 +236,14 @@ def _response(plt, runs, angle_col, com_col, ref_col, corr_col, limit_param, wha
                     bottom.hlines(crab, span.t_start_s, span.t_end_s, color=st["color"], lw=3, alpha=0.45,
                                   ls=(0, (1, 1)))
             bottom.plot([], [], color=st["color"], lw=3, alpha=0.45, ls=(0, (1, 1)),
-                        label=f"expected steady {sym}', {run.label}")
+                        label=f"expected steady correction (crab angle), {run.label}")
     limit = runs[0].params[limit_param] if limit_param in runs[0].params else None
     if limit is not None:
         for sign in (1, -1):
             bottom.axhline(sign * limit, color="0.3", lw=0.8, ls="-.")
         bottom.plot([], [], color="0.3", lw=0.8, ls="-.", label=f"limit ±{limit:.0f}° ({limit_param})")
     top.set_ylabel(f"{sym} (deg)")
-    bottom.set_ylabel(f"{sym}' = {sym}0 − {sym}_com (deg)")
+    bottom.set_ylabel(f"{sym}0 − {sym}_com (deg)")
     bottom.set_xlabel("time (s); thin vertical lines: waypoint reached")
     top.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     bottom.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
@@ -242,11 +252,13 @@ def _response(plt, runs, angle_col, com_col, ref_col, corr_col, limit_param, wha
 
 def heading_response(plt, runs):
     fig, top, bottom = _response(plt, runs, "heading_rad", "psi_com_rad", "psi0_rad", "psi_corr_rad",
-                                 "GUID_H_LIM_DEG", ("ψ", "ψ0 leg course"), expected=expected_crab_deg)
+                                 "GUID_H_LIM_DEG", ("ψ", "ψ0 leg course"), expected=expected_crab_deg,
+                                 feedforward_col="psi_crab_rad")
     top.set_title("Heading response ψ (true) with its command ψ_com and the leg course ψ0")
-    bottom.set_title("Heading correction ψ' from the guidance; in a current it settles near the crab angle "
-                     "asin(Vc·sin(β−χ)/U)\n(Vc, β current speed and direction; χ leg course; U cruise speed)",
-                     fontsize=10)
+    bottom.set_title("Heading correction ψ0 − ψ_com; in a current it settles near the crab angle "
+                     "asin(Vc·sin(β−χ)/U), from the current observer's crab\n(or, with GUID_CUR_FF = 0, from the "
+                     "guidance integral). Vc, β current speed and direction; χ leg course; U cruise speed;"
+                     " the limit applies to ψ'", fontsize=10)
     return fig
 
 
