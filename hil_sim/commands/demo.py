@@ -82,7 +82,7 @@ def side_by_side(metrics: dict[str, dict]) -> str:
         name = leg["name"]
         add(f"{name} settled x-track RMS", lambda m, j=j: _cell(m["legs"][j]["settled_xtrack_rms_m"], "{:.2f} m"))
         add(f"{name} settled vertical RMS", lambda m, j=j: _cell(m["legs"][j]["settled_vtrack_rms_m"], "{:.2f} m"))
-        add(f"{name} crab psi' (mean)", lambda m, j=j: _cell(m["legs"][j]["mean_heading_correction_deg"], "{:+.1f} deg"))
+        add(f"{name} crab (mean)", lambda m, j=j: _cell(m["legs"][j]["mean_heading_correction_deg"], "{:+.1f} deg"))
     add("rudder / stern reversals", lambda m: f"{m['rudder_reversals_per_min']:.1f} / {m['stern_reversals_per_min']:.1f} /min")
     add("frames / overruns", lambda m: f"{m['frames']} / {m['overruns']}")
     add("frame compute p50/max", lambda m: f"{_cell(m['frame_compute_us']['p50'], '{:.0f}')}/"
@@ -124,8 +124,9 @@ def run(args: argparse.Namespace) -> int:
         folders.append(folder)
         print(f"   done in {time.perf_counter() - t0:.1f} s wall\n", flush=True)
     print(side_by_side(results))
-    print(f"\nexpected crab from the current physics: |psi'| = {crab:.1f} deg on BC, 10.1 deg on AB and CD "
-          "(sign: the current pushes the vehicle left of BC, so psi' < 0 there)")
+    print(f"\ncrab = leg course - true heading, mean over the settled window; the current physics needs "
+          f"{crab:.1f} deg on BC, 10.1 deg on AB and CD\n(sign: the current pushes the vehicle left of BC, so the "
+          "crab is < 0 there); the autopilot's crab comes from its current observer (GUID_CUR_FF)")
     try:
         from hil_sim.report import ReportError, write_report
         report = write_report(folders, out_dir=args.out / "plots")
