@@ -27,6 +27,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
                              "corrupt=0.01,seed=7 (pty: loss, dup, corrupt per byte on the cable; docs/faults.md)")
     parser.add_argument("--fault-side", choices=("sim", "autopilot", "both"), default="sim",
                         help="udp: which process wraps its link with --fault (default sim; both = twice per way)")
+    parser.add_argument("--gcs", default="none", metavar="URL",
+                        help="udp / pty: the autopilot's ground-station link, e.g. udpout:127.0.0.1:14550 for "
+                             "QGroundControl or MAVProxy (default none)")
     parser.add_argument("--json", action="store_true", help="print metrics.json instead of the summary")
 
 
@@ -103,6 +106,14 @@ def run(args: argparse.Namespace) -> int:
                 FaultSpec.parse(args.fault)
         except ValueError as exc:
             raise CommandLineError(f"--fault: {exc}") from exc
+    if args.gcs != "none":
+        if args.link == "inproc":
+            raise CommandLineError("--gcs needs --link udp or pty (the in-process loop has no ground-station link)")
+        from firmware_iface.links import parse_link_url
+        try:
+            parse_link_url(args.gcs)
+        except ValueError as exc:
+            raise CommandLineError(f"--gcs: {exc}") from exc
     if args.duration_s is not None and not (math.isfinite(args.duration_s) and args.duration_s > 0):
         raise CommandLineError(f"--duration-s {args.duration_s}: must be a positive number of seconds")
     try:
@@ -122,7 +133,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             from hil_sim.run_hil import run_two_process
             record = run_two_process(scenario, setup, link=args.link, out_dir=out, realtime=args.realtime,
-                                     scenario_ref=args.scenario, fault=args.fault, fault_side=args.fault_side)
+                                     scenario_ref=args.scenario, fault=args.fault, fault_side=args.fault_side,
+                                     gcs=args.gcs)
     except (GainsError, MissionError, FileNotFoundError, HilRunError) as exc:
         raise CommandLineError(str(exc)) from exc
     metrics = write_run_folder(record, out)

@@ -95,6 +95,8 @@ def build_cases(f: Files) -> list[tuple[str, str, list[str], str]]:
         ("run-duration-not-a-number", "auv-hil", ["run", "--duration-s", "abc"], "'abc'"),
         ("run-duration-negative", "auv-hil", ["run", "--duration-s", "-1"], "-1"),
         ("run-duration-nan", "auv-hil", ["run", "--duration-s", "nan"], "nan"),
+        ("run-gcs-bad-url", "auv-hil", ["run", "--link", "udp", "--gcs", "udpout:nowhere"], "--gcs"),
+        ("run-gcs-inproc", "auv-hil", ["run", "--gcs", "udpout:127.0.0.1:14550"], "--gcs"),
         ("run-duration-inf", "auv-hil", ["run", "--duration-s", "inf"], "inf"),
         ("run-link-unknown", "auv-hil", ["run", "--link", "tcp"], "'tcp'"),
         ("run-arith-unknown", "auv-hil", ["run", "--arith", "double"], "'double'"),

@@ -118,3 +118,35 @@ def test_usage_errors_are_one_line_naming_the_argument(capsys, main, argv, names
     assert stopped.value.code == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and names in err
+
+
+def test_auv_hil_run_with_gcs_puts_the_autopilot_on_a_ground_station_link(tmp_path):
+    # a station listening on UDP hears the autopilot's submarine heartbeat during a short lockstep bench run
+    import socket
+    import subprocess
+    import sys
+
+    from pymavlink.dialects.v20 import common as mavlink
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as station:
+        station.bind(("127.0.0.1", 0))
+        station.settimeout(0.2)
+        port = station.getsockname()[1]
+        run = subprocess.Popen([sys.executable, "-m", "hil_sim.cli_hil", "run", "--scenario", "paper", "--link", "udp",
+                                "--duration-s", "30", "--gcs", f"udpout:127.0.0.1:{port}", "--out", str(tmp_path / "r")],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        parser = mavlink.MAVLink(None)
+        parser.robust_parsing = True
+        heard = []
+        while run.poll() is None or not heard:
+            try:
+                data = station.recv(65536)
+            except socket.timeout:
+                if run.poll() is not None:
+                    break
+                continue
+            heard += [m for m in (parser.parse_buffer(data) or []) if m.get_type() == "HEARTBEAT"]
+        out, err = run.communicate(timeout=60)
+    assert run.returncode == 1, err          # 30 s is too short to reach B: exit 1, a finished run
+    assert heard and heard[0].type == mavlink.MAV_TYPE_SUBMARINE and heard[0].get_srcSystem() == 1
+    assert "run folder" in out
