@@ -136,6 +136,11 @@ class ForwardingLink(Link):
     def fileno(self) -> int | None:
         return self.inner.fileno()
 
+    @property
+    def local_address(self):
+        """The inner link's bound address (udpin/tcpin with port 0 need it to be found), or None."""
+        return getattr(self.inner, "local_address", None)
+
     def close(self) -> None:
         self.inner.close()
         super().close()

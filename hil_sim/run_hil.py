@@ -168,6 +168,9 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
         if link == "pty":
             sim_url = f"{cable.path_a},{PTY_BAUD}"
         else:
+            if "local_address" not in ready:
+                raise HilRunError(f"the autopilot's ready file {ready_path} names no bound address for its "
+                                  f"udpin link: {ready}")
             sim_url = f"udpout:127.0.0.1:{ready['local_address'][1]}"
         sim_argv = [python, "-m", "hil_sim.cli_sim", "--link", sim_url, *scenario_args, mode,
                     "--out", str(out_dir), "--duration-s", repr(duration), "--stop-on-complete",

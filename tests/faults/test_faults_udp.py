@@ -45,3 +45,12 @@ def test_delay_on_a_real_socket_holds_frames_back_and_then_delivers_them_all():
             if len(got) == 20:
                 break
         assert len(got) == 20 and sender.link.faults["tx"].delayed == 20
+
+
+def test_a_wrapped_bound_link_still_tells_its_ephemeral_address():
+    # udpin:...:0 binds a port the peer must be told (the bench's ready file); a fault wrapper must not hide it
+    with udp_links() as (bound, _connected):
+        wrapped = wrap_link(bound, "loss=0.1,seed=1")
+        assert bound.local_address[1] > 0
+        assert wrapped.local_address == bound.local_address
+        assert wrap_link(wrapped, "dup=0.1,seed=2").local_address == bound.local_address
