@@ -54,6 +54,11 @@ from hil_sim.truth_log import TruthLog
 
 log = logging.getLogger("auv-sim")
 
+# The end-of-run STANDBY heartbeat, repeated (docs/hil-interface.md §8).
+STOP_HEARTBEATS = 3
+STOP_HEARTBEAT_GAP_S = 0.02
+
+
 class SimServer:
     """The simulator: plant, truth log, wire I/O and statistics. `run()` runs the configured loop.
 
@@ -124,8 +129,17 @@ class SimServer:
         finally:
             self.loop_end_ns = self.now_ns()
             if not self._muted:
-                self.send_heartbeat(running=False)   # tells the autopilot the simulator stopped stepping
+                self._announce_stop()
         return self.stop_reason
+
+    def _announce_stop(self) -> None:
+        """STANDBY heartbeats that tell the autopilot the simulator stopped stepping: STOP_HEARTBEATS of them,
+        STOP_HEARTBEAT_GAP_S apart, so that one lost datagram (a lossy link) does not leave the autopilot
+        to take the end of the run for a lost stream."""
+        for i in range(STOP_HEARTBEATS):
+            if i:
+                time.sleep(STOP_HEARTBEAT_GAP_S)
+            self.send_heartbeat(running=False)
 
     # ---- plant -------------------------------------------------------------------------------------
     def step(self) -> None:
