@@ -7,7 +7,9 @@ observer with the current as a constant bias state:
     predict   p_hat <- p_hat + (v_water_ned(k-1) + v_water_ned(k)) / 2 * dt + c_hat * dt
     correct   e = p - p_hat;  p_hat <- p_hat + k_pos * e;  c_hat <- c_hat + k_cur * e
 
-per horizontal axis (north, east), with v_water_ned = R(psi) (u, v). With both error-dynamics poles at
+per horizontal axis (north, east), with v_water_ned the horizontal rows of the body-to-NED rotation
+R(phi, theta, psi) applied to (u, v, w): leaving the pitch out would read the 1-2 % of forward speed that a
+10 deg pitch takes from the horizontal as a current along the heading. With both error-dynamics poles at
 z0 = exp(-dt / tau): k_pos = 1 - z0^2, k_cur = (1 - z0)^2 / dt (config time). Position noise is filtered
 with the time constant tau (default 20 s), so the estimate is smooth enough for a feedforward.
 
@@ -81,12 +83,22 @@ def initial_current_observer_state(p: CurrentObserverParams) -> CurrentObserverS
                                 ve_water_prev_m_s=z, cn_hat_m_s=z, ce_hat_m_s=z)
 
 
+def water_velocity_ne(ar: Arith, roll_rad, pitch_rad, heading_rad, u_m_s, v_m_s, w_m_s) -> tuple:
+    """The horizontal (north, east) rows of the body-to-NED rotation (ZYX Euler) applied to the
+    water-relative body velocity (u, v, w): what the vehicle does through the water over the ground."""
+    sphi, cphi = sin_cos_approx(ar, wrap_pi(ar, roll_rad))
+    sth, cth = sin_cos_approx(ar, wrap_pi(ar, pitch_rad))
+    spsi, cpsi = sin_cos_approx(ar, wrap_pi(ar, heading_rad))
+    # forward-horizontal and starboard-horizontal components, then rotated by the heading
+    fwd = u_m_s * cth + (v_m_s * sphi + w_m_s * cphi) * sth
+    stbd = v_m_s * cphi - w_m_s * sphi
+    return fwd * cpsi - stbd * spsi, fwd * spsi + stbd * cpsi
+
+
 def current_observer_step(p: CurrentObserverParams, s: CurrentObserverState, t_us: int, north_m, east_m,
-                          heading_rad, u_m_s, v_m_s) -> CurrentObserverState:
-    """One frame: the new state (positions m, velocities m/s, heading rad, in the numbers of p.ar)."""
-    sin_psi, cos_psi = sin_cos_approx(p.ar, wrap_pi(p.ar, heading_rad))
-    vn = u_m_s * cos_psi - v_m_s * sin_psi
-    ve = u_m_s * sin_psi + v_m_s * cos_psi
+                          roll_rad, pitch_rad, heading_rad, u_m_s, v_m_s, w_m_s) -> CurrentObserverState:
+    """One frame: the new state (positions m, velocities m/s, angles rad, in the numbers of p.ar)."""
+    vn, ve = water_velocity_ne(p.ar, roll_rad, pitch_rad, heading_rad, u_m_s, v_m_s, w_m_s)
     in_step = s.has_prev and abs(t_us - s.t_prev_us - p.period_us) <= p.gap_tolerance_us
     if not in_step:
         return CurrentObserverState(has_prev=True, t_prev_us=t_us, pn_hat_m=north_m, pe_hat_m=east_m,

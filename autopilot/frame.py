@@ -246,7 +246,7 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> Guidan
         guid_h_state = initial_guidance_state(cfg.guid_h)
         guid_v_state = initial_guidance_state(cfg.guid_v)
 
-    cur = current_observer_step(cfg.cur, state.cur, nav.t_us, north, east, numbers[5], numbers[6], numbers[7])
+    cur = current_observer_step(cfg.cur, state.cur, nav.t_us, north, east, *numbers[3:9])
     psi_crab, _ = crab_angle(cfg.cur, cur, leg.right_n, leg.right_e)
     psi_corr, guid_h, gh_info = guidance_step(cfg.guid_h, guid_h_state, err.d1_m)
     theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, err.d2_m)

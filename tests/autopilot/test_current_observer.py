@@ -7,7 +7,8 @@ import pytest
 
 from autopilot.arith import FIXED, FLOAT
 from autopilot.current_observer import (CURRENT_ABS_MAX_M_S, crab_angle, current_observer_step,
-                                        initial_current_observer_state, make_current_observer_params)
+                                        initial_current_observer_state, make_current_observer_params,
+                                        water_velocity_ne)
 from autopilot.track_geometry import leg_geometry
 
 BOTH = [FLOAT, FIXED]
@@ -18,14 +19,14 @@ KNOT = 0.514444
 PAPER_CURRENT = (0.7717 * math.cos(math.radians(20.0)), 0.7717 * math.sin(math.radians(20.0)))  # N, E m/s
 
 
-def fly(ar, frames, heading_of_k, current_ne, u=1.5, v=0.0, noise_m=0.0, seed=0):
-    """Run the observer over `frames` frames of a vehicle at (u, v) through the water with heading
-    heading_of_k(k) (rad), drifting with current_ne; returns (state, params)."""
-    states = list(fly_states(ar, frames, heading_of_k, current_ne, u, v, noise_m, seed))
+def fly(ar, frames, heading_of_k, current_ne, u=1.5, v=0.0, noise_m=0.0, seed=0, pitch=0.0, w=0.0):
+    """Run the observer over `frames` frames of a vehicle at (u, v, w) through the water with heading
+    heading_of_k(k) (rad) and a constant pitch, drifting with current_ne; returns (state, params)."""
+    states = list(fly_states(ar, frames, heading_of_k, current_ne, u, v, noise_m, seed, pitch, w))
     return states[-1]
 
 
-def fly_states(ar, frames, heading_of_k, current_ne, u=1.5, v=0.0, noise_m=0.0, seed=0):
+def fly_states(ar, frames, heading_of_k, current_ne, u=1.5, v=0.0, noise_m=0.0, seed=0, pitch=0.0, w=0.0):
     """As fly, yielding (state, params) after every frame."""
     p = make_current_observer_params(ar, TAU_S, DT_S, 1.5, True)
     s = initial_current_observer_state(p)
@@ -34,14 +35,16 @@ def fly_states(ar, frames, heading_of_k, current_ne, u=1.5, v=0.0, noise_m=0.0, 
     prev_vw = None
     for k in range(frames):
         psi = heading_of_k(k)
-        vw = (u * math.cos(psi) - v * math.sin(psi), u * math.sin(psi) + v * math.cos(psi))
+        fwd = u * math.cos(pitch) + w * math.sin(pitch)        # level roll: the horizontal part of (u, w)
+        vw = (fwd * math.cos(psi) - v * math.sin(psi), fwd * math.sin(psi) + v * math.cos(psi))
         if prev_vw is not None:
             north += ((prev_vw[0] + vw[0]) / 2 + current_ne[0]) * DT_S
             east += ((prev_vw[1] + vw[1]) / 2 + current_ne[1]) * DT_S
         prev_vw = vw
         measured = (north + rng.normal(0, noise_m), east + rng.normal(0, noise_m)) if noise_m else (north, east)
-        s = current_observer_step(p, s, k * PERIOD_US, ar.num(measured[0]), ar.num(measured[1]),
-                                  ar.num(math.remainder(psi, 2 * math.pi)), ar.num(u), ar.num(v))
+        s = current_observer_step(p, s, k * PERIOD_US, ar.num(measured[0]), ar.num(measured[1]), ar.num(0.0),
+                                  ar.num(pitch), ar.num(math.remainder(psi, 2 * math.pi)), ar.num(u), ar.num(v),
+                                  ar.num(w))
         yield s, p
 
 
@@ -72,6 +75,24 @@ def test_turning_with_sideslip_in_still_water_gives_no_current(ar):
     assert math.hypot(cn, ce) < 0.01
 
 
+@pytest.mark.parametrize("ar", BOTH, ids=lambda a: a.name)
+def test_a_pitched_vehicle_in_still_water_gives_no_current(ar):
+    # diving at 10 deg with some heave: the horizontal speed is u cos(theta) + w sin(theta), not u
+    s, _ = fly(ar, 400, lambda k: math.radians(30.0), (0.0, 0.0), pitch=math.radians(-10.0), w=0.05)
+    assert math.hypot(*estimate(ar, s)) < 0.005
+
+
+@pytest.mark.parametrize("ar", BOTH, ids=lambda a: a.name)
+def test_the_water_velocity_is_the_body_velocity_rotated_to_north_and_east(ar):
+    phi, theta, psi, u, v, w = 0.3, -0.2, 2.5, 1.4, -0.2, 0.1
+    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi),
+                              math.sin(psi))
+    expected = (cp * ct * u + (cp * st * sf - sp * cf) * v + (cp * st * cf + sp * sf) * w,
+                sp * ct * u + (sp * st * sf + cp * cf) * v + (sp * st * cf - cp * sf) * w)
+    got = water_velocity_ne(ar, *(ar.num(x) for x in (phi, theta, psi, u, v, w)))
+    assert [ar.to_float(x) for x in got] == pytest.approx(expected, abs=5e-4)
+
+
 def test_position_noise_is_filtered_to_a_few_centimetres_per_second():
     # 0.2 m (1 sigma) on each position sample: after 8 tau, the estimate's worst error over 120 s more
     errors = [math.hypot(cn - PAPER_CURRENT[0], ce - PAPER_CURRENT[1])
@@ -92,8 +113,9 @@ def test_a_gap_in_the_samples_restarts_the_position_estimate_and_keeps_the_curre
     s, p = fly(ar, 300, lambda k: 0.0, PAPER_CURRENT)
     before = estimate(ar, s)
     # the next sample comes 3 s later and 40 m away (a failsafe gap): nothing of that jump is taken as current
-    s = current_observer_step(p, s, s.t_prev_us + 3_000_000, ar.num(500.0), ar.num(40.0), ar.num(0.0),
-                              ar.num(1.5), ar.num(0.0))
+    z = ar.num(0.0)
+    s = current_observer_step(p, s, s.t_prev_us + 3_000_000, ar.num(500.0), ar.num(40.0), z, z, z,
+                              ar.num(1.5), z, z)
     assert estimate(ar, s) == before
     assert ar.to_float(s.pn_hat_m) == 500.0 and ar.to_float(s.pe_hat_m) == 40.0
 
@@ -103,8 +125,8 @@ def test_a_navigation_jump_cannot_drive_the_estimate_beyond_its_clamp(ar):
     p = make_current_observer_params(ar, 2.0, DT_S, 1.5, True)
     s = initial_current_observer_state(p)
     for k in range(200):
-        s = current_observer_step(p, s, k * PERIOD_US, ar.num(1000.0 * k), ar.num(0.0), ar.num(0.0),
-                                  ar.num(1.5), ar.num(0.0))
+        z = ar.num(0.0)
+        s = current_observer_step(p, s, k * PERIOD_US, ar.num(1000.0 * k), z, z, z, z, ar.num(1.5), z, z)
     assert estimate(ar, s)[0] == pytest.approx(CURRENT_ABS_MAX_M_S, abs=1e-4)
 
 
