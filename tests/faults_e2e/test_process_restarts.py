@@ -132,7 +132,7 @@ def test_a_killed_autopilot_gets_the_command_hold_then_the_safe_action_and_a_res
     with children(tmp_path) as kids:
         first = _autopilot(kids, "ap1", port, tmp_path / "ap1", tmp_path / "ready1.json")
         _wait_file(tmp_path / "ready1.json")
-        sim = _simulator(kids, "sim", port, sim_out, session=21, duration_s=16)
+        sim = _simulator(kids, "sim", port, sim_out, session=21, duration_s=13)
         time.sleep(3.5)
         first.send_signal(signal.SIGKILL)
         killed_ns = time.monotonic_ns()
