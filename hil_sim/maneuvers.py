@@ -172,7 +172,7 @@ def turning_circle(vehicle: Vehicle, rudder_deg: float, speed_m_s: float, durati
     speed, rpm = _check_speed(vehicle, speed_m_s)
     duration_s = _check_duration(duration_s)
     if not (math.isfinite(turns) and turns > 0.0):
-        raise ManeuverError(f"--turns {turns}: must be a positive number of full turns")
+        raise ManeuverError(f"turns {turns} must be a positive number of full turns")
     plant = Plant(vehicle, current=current)
     plant.reset(u_m_s=speed)
     plant.command(math.radians(rudder), 0.0, rpm)

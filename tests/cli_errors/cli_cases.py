@@ -187,7 +187,7 @@ def build_cases(f: Files) -> list[tuple[str, str, list[str], str]]:
         ("design-out-is-a-directory", "auv-hil", ["design", "--out", str(f.dir)], str(f.dir)),
         # --- auv-sim maneuver --------------------------------------------------------------------------
         ("maneuver-unknown", "auv-sim", ["maneuver", "spin"], "'spin'"),
-        ("maneuver-turns-zero", "auv-sim", ["maneuver", "turn", "--rudder-deg", "20", "--turns", "0"], "--turns"),
+        ("maneuver-turns-zero", "auv-sim", ["maneuver", "turn", "--rudder-deg", "20", "--turns", "0"], "turns 0.0"),
         ("maneuver-steady-without-rpm", "auv-sim", ["maneuver", "steady"], "--rpm"),
         ("maneuver-rpm-not-a-number", "auv-sim", ["maneuver", "steady", "--rpm", "abc"], "'abc'"),
         ("maneuver-rpm-nan", "auv-sim", ["maneuver", "steady", "--rpm", "nan"], "nan"),

@@ -4,6 +4,7 @@ Real processes over real UDP, with the simulator's link dropping 10 % of the dat
 those it receives (so both the state samples and the actuator answers are lost).
 """
 import json
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
@@ -18,10 +19,14 @@ pytestmark = pytest.mark.slow
 @pytest.fixture(scope="module")
 def clean_and_lossy(tmp_path_factory):
     scenario = load_scenario("paper-current")
-    clean = run_two_process(scenario, AutopilotSetup(), link="udp", out_dir=tmp_path_factory.mktemp("clean"))
     lossy_dir = tmp_path_factory.mktemp("lossy")
-    lossy = run_two_process(scenario, AutopilotSetup(), link="udp", out_dir=lossy_dir,
+    # each lockstep run keeps about one core busy (its two processes take turns): run the pair side by side
+    with ThreadPoolExecutor(2) as pool:
+        clean = pool.submit(run_two_process, scenario, AutopilotSetup(), link="udp",
+                            out_dir=tmp_path_factory.mktemp("clean"))
+        lossy = pool.submit(run_two_process, scenario, AutopilotSetup(), link="udp", out_dir=lossy_dir,
                             sim_args=("--fault", "loss=0.1,seed=11", "--lockstep-resend-ms", "20"))
+        clean, lossy = clean.result(), lossy.result()
     return build_metrics(clean), build_metrics(lossy), json.loads((lossy_dir / "sim_stats.json").read_text())
 
 

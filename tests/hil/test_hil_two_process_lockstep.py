@@ -1,6 +1,7 @@
 """Two real processes in lockstep, over real UDP sockets and a real pty pair: the same mission as in one
 process, bit-for-bit repeatable, a complete run folder, and nothing left running afterwards."""
 import socket
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 from pymavlink import mavutil
@@ -23,19 +24,26 @@ from hil_helpers import (
 
 pytestmark = pytest.mark.slow
 
-_RUNS: dict = {}
+# every two-process run the module compares, ("again" = a second paper-current UDP run for repeatability)
+RUN_KEYS = (("paper", "udp"), ("paper", "pty"), ("paper-current", "udp"), ("paper-current", "pty"),
+            ("paper-current", "udp", "again"))
 
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Run folders of the two-process runs, made once per module: {(scenario, link): (folder, metrics)}."""
-    def get(scenario: str, link: str):
-        key = (scenario, link)
-        if key not in _RUNS:
-            out = tmp_path_factory.mktemp(f"{scenario}-{link}")
-            _RUNS[key] = (out, two_process(scenario, link, out))
-        return _RUNS[key]
-    return get
+    """Run folders of the two-process runs, made once per module: get(scenario, link[, tag]) -> (folder,
+    metrics). A lockstep run keeps about one core busy (its two processes take turns), so they are started
+    two at a time when the module starts."""
+    with ThreadPoolExecutor(2) as pool:
+        futures = {}
+        for key in RUN_KEYS:
+            out = tmp_path_factory.mktemp("-".join(key))
+            futures[key] = (out, pool.submit(two_process, key[0], key[1], out))
+
+        def get(*key):
+            out, future = futures[key]
+            return out, future.result()
+        yield get
 
 
 @pytest.mark.parametrize("link", ["udp", "pty"])
@@ -57,12 +65,12 @@ def test_udp_and_pty_lockstep_runs_are_identical(runs, scenario):
     assert (udp_out / "truth.csv").read_bytes() == (pty_out / "truth.csv").read_bytes()
 
 
-def test_two_lockstep_runs_give_identical_metrics_and_truth(runs, tmp_path):
+def test_two_lockstep_runs_give_identical_metrics_and_truth(runs):
     first_out, first = runs("paper-current", "udp")
-    second = two_process("paper-current", "udp", tmp_path)
+    second_out, second = runs("paper-current", "udp", "again")
     assert tracking_part(second) == tracking_part(first)
-    assert (tmp_path / "truth.csv").read_bytes() == (first_out / "truth.csv").read_bytes()
-    frames_a, frames_b = (FrameLog.from_csv(folder / "frames.csv").as_dict() for folder in (first_out, tmp_path))
+    assert (second_out / "truth.csv").read_bytes() == (first_out / "truth.csv").read_bytes()
+    frames_a, frames_b = (FrameLog.from_csv(folder / "frames.csv").as_dict() for folder in (first_out, second_out))
     del frames_a["compute_us"], frames_b["compute_us"]   # execution time, the one wall-clock column
     assert frames_a == frames_b
 
