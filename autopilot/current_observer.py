@@ -1,6 +1,7 @@
-"""Ocean-current observer and the crab angle it gives a leg (an extension of the paper; docs/guidance.md §6).
+"""Ocean-current observer and the crab angle it gives a leg (an extension of the paper; docs/guidance.md,
+"The ocean-current observer and the crab angle").
 
-The navigation gives the position over the ground and the velocity through the water (u, v in the body
+The navigation gives the position over the ground and the velocity through the water (u, v, w in the body
 frame, a DVL water track). Their difference is the current. The observer is a second-order position
 observer with the current as a constant bias state:
 
@@ -11,7 +12,7 @@ per horizontal axis (north, east), with v_water_ned the horizontal rows of the b
 R(phi, theta, psi) applied to (u, v, w): leaving the pitch out would read the 1-2 % of forward speed that a
 10 deg pitch takes from the horizontal as a current along the heading. With both error-dynamics poles at
 z0 = exp(-dt / tau): k_pos = 1 - z0^2, k_cur = (1 - z0)^2 / dt (config time). Position noise is filtered
-with the time constant tau (default 20 s), so the estimate is smooth enough for a feedforward.
+with the time constant tau (GUID_CUR_TAU_S, default 10 s), so the estimate is smooth enough for a feedforward.
 
 The crab angle for a leg is the heading offset at which the water velocity cancels the current's component
 across the leg: sin(crab) = -(c_hat . right) / U_cruise, crab = asin(...) (a polynomial, argument clamped
