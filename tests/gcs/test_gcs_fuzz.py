@@ -51,8 +51,15 @@ senders = st.sampled_from([(255, 190), (255, 190), (255, 190), (254, 1)])
 @given(st.lists(st.tuples(mission_msg, senders, st.integers(0, 400_000)), max_size=40))
 def test_hostile_mission_traffic_never_raises_or_half_replaces(steps):
     proto = MissionProtocol(HOME, PAPER, system_id=1, component_id=1, config=FAST)
+    for _update in replay_mission_traffic(proto, steps):
+        pass
+
+
+def replay_mission_traffic(proto, script):
+    """Feed (msg, (sysid, compid), dt_us) steps to `proto`, checking at every step that the mission is only
+    ever replaced whole and only with an ACCEPTED ACK; yields each step's update (or None)."""
     now = 0
-    for msg, src, dt in steps:
+    for msg, src, dt in script:
         now += dt
         before = proto.mission
         out = proto.handle(decoded(msg, src), now) + proto.tick(now)
@@ -63,6 +70,7 @@ def test_hostile_mission_traffic_never_raises_or_half_replaces(steps):
             assert proto.mission is None or isinstance(proto.mission, Mission)
         if update is not None:
             assert accepted, "a mission was handed over without an ACCEPTED ACK"
+        yield update
 
 
 param_names = st.one_of(st.sampled_from([d.name for d in PARAM_TABLE]), st.text(max_size=16),
@@ -98,17 +106,7 @@ def test_a_good_upload_with_hostile_traffic_mixed_in_ends_accepted_or_refused_ne
     for position, msg, src, dt in sorted(insertions, key=lambda x: -x[0]):
         script.insert(position, (msg, src, dt))
     proto = MissionProtocol(HOME, PAPER, system_id=1, component_id=1, config=FAST)
-    now = 0
-    for msg, src, dt in script:
-        now += dt
-        before = proto.mission
-        out = proto.handle(decoded(msg, src), now) + proto.tick(now)
-        accepted = [m for m in messages(out) if m.get_type() == "MISSION_ACK" and m.type == A.MAV_MISSION_ACCEPTED]
-        update = proto.take_update()
-        if proto.mission is not before:
-            assert update is not None and update.mission is proto.mission
-        if update is not None:
-            assert accepted
-            if update.mission is not None:        # a mission handed over is exactly the items received
-                assert len(update.mission.waypoints) == update.item_count - 1
+    for update in replay_mission_traffic(proto, script):
+        if update is not None and update.mission is not None:   # a mission handed over is exactly the items received
+            assert len(update.mission.waypoints) == update.item_count - 1
     assert proto.mission is PAPER or proto.counters["uploads_accepted"] + proto.counters["clears"] >= 1
