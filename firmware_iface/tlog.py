@@ -4,7 +4,7 @@ The .tlog format is a plain concatenation of records: an 8-byte big-endian times
 epoch, wall time) followed by the raw frame. pymavlink reads it with `mavutil.mavlink_connection(path)`
 and `mavlogdump.py path`. Plug `TlogWriter.tap` into `MavEndpoint(frame_tap=...)`.
 
-Used by both processes: the simulator's hil_sim.tlog (re-exported as hil_sim.tlog.TlogWriter) and the
+Used by both processes: the simulator's hil_sim.tlog and the
 autopilot's gcs.tlog and autopilot_hil.tlog.
 """
 from __future__ import annotations

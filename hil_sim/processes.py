@@ -2,7 +2,7 @@
 
 `stop()` is the one way a child ends from our side: SIGTERM (the bench processes then write their files
 and exit), wait up to a grace period, SIGKILL, wait. Every child is waited for, so none is left as an
-orphan or a zombie; the children also carry PR_SET_PDEATHSIG (autopilot.app.process_control), so even a
+orphan or a zombie; the children also carry PR_SET_PDEATHSIG (firmware_iface.platform.process_control), so even a
 SIGKILL of this process does not leave them running.
 """
 from __future__ import annotations

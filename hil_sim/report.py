@@ -93,7 +93,7 @@ def _read_truth(path: Path) -> dict:
 
 
 def _read_frames(path: Path) -> dict:
-    from hil_sim.frame_log import FrameLog
+    from firmware_iface.platform.frame_log import FrameLog
 
     try:
         log = FrameLog.from_csv(path)

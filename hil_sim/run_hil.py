@@ -32,7 +32,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from hil_sim.frame_log import FrameLog
+from firmware_iface.platform.frame_log import FrameLog
 from hil_sim.processes import HilRunError, start_child, wait_ready_file
 from hil_sim.run_inproc import AutopilotSetup, RunRecord, load_mission
 from hil_sim.scenario import KNOT_M_S, Scenario, ScenarioError, load_scenario

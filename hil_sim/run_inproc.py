@@ -9,14 +9,14 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from autopilot.app.clocks import PerfCounter, SimClock
+from firmware_iface.platform.clocks import PerfCounter, SimClock
 from autopilot.executive import Executive
 from autopilot.firmware import Firmware
 from autopilot.frame import build_frame_config
 from autopilot.mission_file import parse_qgc_wpl
 from autopilot.params import ParamSet
 from hil_sim.current import OceanCurrent
-from hil_sim.frame_log import FrameLog
+from firmware_iface.platform.frame_log import FrameLog
 from hil_sim.plant import Plant
 from hil_sim.scenario import Scenario
 from hil_sim.sensors import NavSensors, SensorNoise

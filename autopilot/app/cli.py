@@ -221,7 +221,7 @@ def main(argv=None) -> int:
     except UsageError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
-    from autopilot.app.process_control import StopFlag, die_with_parent
+    from firmware_iface.platform.process_control import StopFlag, die_with_parent
 
     # Only now: a command-line error must not have touched the signal handlers of the caller's process.
     stop = StopFlag().install()
@@ -283,9 +283,9 @@ def _serve(args, cfg, home, link, gcs_link, stop) -> int:
             from autopilot.app.hil_lockstep import LockstepEdge
             edge = LockstepEdge(endpoint, cfg, now_ns=time.monotonic_ns, perf_ns=time.perf_counter_ns, gcs=gcs)
         else:
-            from autopilot.app.clocks import WallClock
+            from firmware_iface.platform.clocks import WallClock
             from autopilot.app.hil_realtime import RealtimeEdge
-            from autopilot.app.realtime import GcGuard, apply_realtime
+            from firmware_iface.platform.realtime import GcGuard, apply_realtime
             gc_guard = None
             if not args.no_rt:
                 rt_record = apply_realtime()

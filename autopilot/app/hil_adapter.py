@@ -30,7 +30,7 @@ import logging
 from collections import Counter, deque
 from dataclasses import asdict, dataclass, field
 
-from autopilot.app.frame_log import FrameLog
+from firmware_iface.platform.frame_log import FrameLog
 from autopilot.executive import Task
 from autopilot.firmware import (BUDGET_CONTROL_US, BUDGET_GUIDANCE_US, BUDGET_TELEMETRY_US, BUDGET_WRITE_US,
                                 Firmware)

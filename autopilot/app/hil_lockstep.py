@@ -20,10 +20,10 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from autopilot.app.clocks import SimClock
+from firmware_iface.platform.clocks import SimClock
 from autopilot.app.gcs_link import LockstepGcsClock
 from autopilot.app.hil_adapter import HilEdge
-from autopilot.app.link_wait import wait_readable_any
+from firmware_iface.platform.link_wait import wait_readable_any
 from autopilot.executive import Executive, Task
 from autopilot.firmware import BUDGET_LATCH_US
 

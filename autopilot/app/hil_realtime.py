@@ -24,7 +24,7 @@ from __future__ import annotations
 import dataclasses
 
 from autopilot.app.hil_adapter import HilEdge
-from autopilot.app.link_wait import wait_readable_any
+from firmware_iface.platform.link_wait import wait_readable_any
 from autopilot.executive import Executive, Task
 from autopilot.firmware import BUDGET_HOUSEKEEPING_US
 

@@ -15,8 +15,8 @@ import json
 import os
 from fractions import Fraction
 
-from autopilot.app.clocks import DEFAULT_SPIN_NS, WallClock
-from autopilot.app.realtime import GcGuard, apply_realtime
+from firmware_iface.platform.clocks import DEFAULT_SPIN_NS, WallClock
+from firmware_iface.platform.realtime import GcGuard, apply_realtime
 from autopilot.executive import Executive, Task, period_for_rate_hz
 from hil_sim.bench.timing_cyclictest import run_cyclictest
 from hil_sim.bench.timing_load import CpuLoad

@@ -163,13 +163,13 @@ def run(args: argparse.Namespace) -> int:
     note = check_serial_budget(args.link, config)
     if note:
         log.info(note)
-    from autopilot.app.process_control import StopFlag, die_with_parent
+    from firmware_iface.platform.process_control import StopFlag, die_with_parent
     from firmware_iface.codec import MavEndpoint
     from firmware_iface.hil_contract import SIMULATOR_COMPONENT_ID, SIMULATOR_SYSTEM_ID
     from firmware_iface.fault_injection import FaultSpec, wrap_link
     from firmware_iface.links import LinkOpenError, open_link
     from hil_sim.server import LockstepTimeout, SimServer
-    from hil_sim.tlog import TlogWriter
+    from firmware_iface.tlog import TlogWriter
 
     from firmware_iface.signing import SigningKeyError, attach_signing, load_key_file
 
@@ -205,7 +205,7 @@ def run(args: argparse.Namespace) -> int:
         signing = attach_signing(endpoint, args.signing_key, policy="strict")
         server = SimServer(config, endpoint, stop=stop)
         if not config.lockstep and not args.no_rt:
-            from autopilot.app.realtime import GcGuard, apply_realtime
+            from firmware_iface.platform.realtime import GcGuard, apply_realtime
             rt_record = apply_realtime(priority=70)
             server.extra["realtime_settings"] = rt_record.as_dict()
             GcGuard().freeze()

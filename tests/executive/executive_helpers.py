@@ -1,7 +1,7 @@
 """Shared pieces of the executive tests: a recorder task and table builders."""
 from __future__ import annotations
 
-from autopilot.app.clocks import FakeClock
+from firmware_iface.platform.clocks import FakeClock
 from autopilot.executive import Executive, Task
 
 MS = 1_000_000  # ns

@@ -95,7 +95,7 @@ def test_without_cyclictest_the_bench_says_so(monkeypatch):
 
 
 def test_late_frames_and_overruns_are_attributed_to_stalls_only_where_the_witness_saw_one():
-    from autopilot.app.clocks import FakeClock
+    from firmware_iface.platform.clocks import FakeClock
     from autopilot.executive import Executive, Task
     from hil_sim.bench.timing_witness import attribute_to_stalls
 
@@ -122,7 +122,7 @@ def test_late_frames_and_overruns_are_attributed_to_stalls_only_where_the_witnes
 
 
 def test_an_overrun_whose_longest_task_broke_its_budget_is_explained_by_that_task():
-    from autopilot.app.clocks import FakeClock
+    from firmware_iface.platform.clocks import FakeClock
     from autopilot.executive import Executive, Task
     from hil_sim.bench.timing_witness import attribute_to_stalls
 

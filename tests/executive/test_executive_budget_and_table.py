@@ -1,7 +1,7 @@
 """Fake clock: per-task budget accounting, the table's static checks, and a task that raises."""
 import pytest
 
-from autopilot.app.clocks import FakeClock
+from firmware_iface.platform.clocks import FakeClock
 from autopilot.executive import Executive, ExecutiveConfigError, Task
 from executive_helpers import MS, US
 

@@ -3,7 +3,7 @@ import time
 
 import pytest
 
-from autopilot.app.clocks import FakeClock, PerfCounter, SimClock, WallClock
+from firmware_iface.platform.clocks import FakeClock, PerfCounter, SimClock, WallClock
 from executive_helpers import MS
 
 

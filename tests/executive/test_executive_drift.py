@@ -1,7 +1,7 @@
 """Fake clock: a million frames with wake-up jitter and a 1/3 s period stay exactly on the grid."""
 from fractions import Fraction
 
-from autopilot.app.clocks import FakeClock
+from firmware_iface.platform.clocks import FakeClock
 from autopilot.executive import Executive, Task, period_for_rate_hz
 from executive_helpers import MS
 

@@ -1,7 +1,7 @@
 """Lockstep: frames are released by the simulation clock (the simulator's time stamps), exactly once."""
 import pytest
 
-from autopilot.app.clocks import LockstepSleepError, PerfCounter, SimClock
+from firmware_iface.platform.clocks import LockstepSleepError, PerfCounter, SimClock
 from autopilot.executive import Executive, Task
 from executive_helpers import MS, Recorder
 

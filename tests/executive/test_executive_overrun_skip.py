@@ -2,7 +2,7 @@
 next frame runs on the original grid."""
 import pytest
 
-from autopilot.app.clocks import FakeClock
+from firmware_iface.platform.clocks import FakeClock
 from autopilot.executive import Executive, Task
 from executive_helpers import MS, fake_executive
 

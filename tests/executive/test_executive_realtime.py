@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from autopilot.app.realtime import GcGuard, apply_realtime
+from firmware_iface.platform.realtime import GcGuard, apply_realtime
 
 
 class RefusingOs:
@@ -79,7 +79,7 @@ class FakeLibc:
 
 
 def test_each_setting_the_process_may_not_use_falls_back_with_one_log_line(caplog):
-    caplog.set_level(logging.WARNING, logger="autopilot.app.realtime")
+    caplog.set_level(logging.WARNING, logger="firmware_iface.platform.realtime")
     record = apply_realtime(priority=80, cpus=[1], lock_memory=True, timer_slack_ns=1,
                             cpu_latency_us=0, switch_interval_s=None, os_api=RefusingOs(),
                             libc_loader=lambda: FakeLibc(-1))
@@ -126,7 +126,7 @@ def test_out_of_range_settings_are_refused(kwargs):
 
 _CHILD = r"""
 import json, os
-from autopilot.app.realtime import apply_realtime
+from firmware_iface.platform.realtime import apply_realtime
 rec = apply_realtime(priority=10, cpus=[sorted(os.sched_getaffinity(0))[-1]], lock_memory=True)
 out = {"record": rec.as_dict(), "policy": os.sched_getscheduler(0) & ~os.SCHED_RESET_ON_FORK,
        "affinity": sorted(os.sched_getaffinity(0))}

@@ -3,7 +3,7 @@ from fractions import Fraction
 
 import pytest
 
-from autopilot.app.clocks import FakeClock
+from firmware_iface.platform.clocks import FakeClock
 from autopilot.executive import Executive, Task, period_for_rate_hz
 from executive_helpers import MS, US, Recorder, fake_executive
 

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from autopilot.app.clocks import FakeClock
+from firmware_iface.platform.clocks import FakeClock
 from autopilot.executive import Executive, Task
 from autopilot.timing_stats import LogHistogram, OverrunLog, bin_index, bin_upper_edge
 from executive_helpers import MS, fake_executive

@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from autopilot.app.clocks import WallClock
+from firmware_iface.platform.clocks import WallClock
 from autopilot.executive import Executive, Task, period_for_rate_hz
 from hil_sim.bench.timing_load import CpuLoad
 

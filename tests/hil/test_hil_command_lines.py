@@ -9,7 +9,7 @@ import pytest
 from autopilot.app import cli as autopilot_cli
 from hil_sim import cli_sim
 from hil_sim.commands.serve import build_config, build_parser, check_serial_budget
-from hil_sim.frame_log import FrameLog, FrameLogFileError
+from firmware_iface.platform.frame_log import FrameLog, FrameLogFileError
 from hil_sim.run_inproc import AutopilotSetup, run_inproc
 from hil_sim.scenario import load_scenario
 from hil_sim.truth_log import TruthLog

@@ -6,7 +6,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 from pymavlink import mavutil
 
-from hil_sim.frame_log import FrameLog
+from firmware_iface.platform.frame_log import FrameLog
 from hil_sim.run_hil import run_two_process
 from hil_sim.run_inproc import AutopilotSetup
 from hil_sim.scenario import load_scenario

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from autopilot.params import ParamSet
-from hil_sim.frame_log import FRAME_COLUMNS
+from firmware_iface.platform.frame_log import FRAME_COLUMNS
 from hil_sim.metrics import leg_frames, score_tracking
 from hil_sim.run_folder import waypoint_names
 from hil_sim.truth_log import TRUTH_COLUMNS

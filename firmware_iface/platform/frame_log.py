@@ -1,8 +1,7 @@
 """The per-frame record of what the autopilot commanded and reported: frames.csv.
 
-It lives here, on the autopilot's side, because the autopilot process writes it in a two-process run and
-the autopilot may import nothing from hil_sim; the in-process bench uses the same class through
-hil_sim.frame_log, so both write exactly the same columns.
+A platform service: the autopilot process writes it in a two-process run and the in-process bench writes
+it too, so both use this one class and write exactly the same columns.
 """
 from __future__ import annotations
 
