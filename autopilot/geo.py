@@ -1,9 +1,12 @@
-"""Flat-earth (local tangent plane) conversion between geodetic coordinates and local NED about home.
+"""Geodetic latitude/longitude <-> local NED about home: the one geodesy of both processes.
 
-The scale factors are the WGS-84 meridian and prime-vertical radii of curvature at home's latitude,
-computed once when the origin is made (trig and sqrt there only). Over the few kilometres of a mission
-the error against a full geodetic conversion is millimetres per kilometre. Altitudes are metres, positive
-up; depth_m = -(alt_m - home_alt_m).
+A local equirectangular map on WGS-84 with the radii of curvature M (meridian) and N (prime vertical)
+taken at home, computed once when the origin is made (trig and sqrt there only):
+    north = (lat - lat0) * M(lat0),   east = wrap(lon - lon0) * N(lat0) * cos(lat0)   (angles in radians),
+longitude wrapped into (-180, 180] degrees, so a mission may cross the antimeridian. Altitudes are metres,
+positive up; depth_m = -(alt_m - home_alt_m). Horizontal error against the exact tangent-plane conversion
+(tests/autopilot/test_geo_oracle.py, pymap3d) grows with the square of the distance d from home: at 36.8 N
+7e-8 * d^2 (7 cm at 1 km, 0.6 m at 3 km), and within 3e-7 * d^2 up to 70 degrees of latitude.
 """
 from __future__ import annotations
 

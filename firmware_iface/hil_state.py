@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from autopilot.geo import GeoOrigin, geodetic_to_ned, make_origin, ned_to_geodetic
 from autopilot.records import NavInput
 from firmware_iface.attitude import euler_from_quaternion, gravity_specific_force_body, quaternion_from_euler
-from firmware_iface.geodesy import geodetic_to_ned, ned_to_geodetic
 from firmware_iface.hil_contract import DEFAULT_HOME, Home
 from firmware_iface.hil_decoding import (
     MAX_TIME_USEC,
@@ -156,12 +157,17 @@ def _clip_int(value: float, low: int, high: int) -> int:
     return int(max(low, min(high, round(value))))
 
 
+@lru_cache(maxsize=8)
+def _origin(home: Home) -> GeoOrigin:
+    return make_origin(home.lat_deg, home.lon_deg, home.alt_m)
+
+
 def hil_state_quaternion_from_snapshot(snap, home: Home = DEFAULT_HOME) -> mavlink.MAVLink_hil_state_quaternion_message:
     """HIL_STATE_QUATERNION for one snapshot: geodetic position about `home`, GROUND velocity NED,
     true_airspeed = ind_airspeed = speed through the water, accelerations = gravity reaction only.
     Integer fields are rounded to nearest and saturated at their wire range (NaN sends 0)."""
     t_us = checked_time_usec(snap.t_us)
-    lat_deg, lon_deg, alt_m = ned_to_geodetic(home, snap.north_m, snap.east_m, snap.depth_m)
+    lat_deg, lon_deg, alt_m = ned_to_geodetic(_origin(home), snap.north_m, snap.east_m, snap.depth_m)
     water_speed = math.sqrt(snap.u_water_m_s ** 2 + snap.v_water_m_s ** 2 + snap.w_water_m_s ** 2)
     fx, fy, fz = gravity_specific_force_body(snap.roll_rad, snap.pitch_rad)
     mg_per_m_s2 = 1000.0 / 9.80665
@@ -197,7 +203,7 @@ def decode_hil_state_quaternion(msg, home: Home = DEFAULT_HOME) -> Decoded:
     if abs(norm - 1.0) > DEFAULT_STATE_LIMITS.quaternion_norm_tolerance:
         return None, "quaternion_norm"
     roll, pitch, heading = euler_from_quaternion(q[0], q[1], q[2], q[3])
-    north_m, east_m, depth_m = geodetic_to_ned(home, msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3)
+    north_m, east_m, depth_m = geodetic_to_ned(_origin(home), msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3)
     return GlobalState(
         t_us=int(msg.time_usec), north_m=north_m, east_m=east_m, depth_m=depth_m,
         roll_rad=roll, pitch_rad=pitch, heading_rad=heading,
