@@ -51,13 +51,6 @@ def wrap_pi(x):
     return (np.asarray(x) + np.pi) % (2.0 * np.pi) - np.pi
 
 
-def _percentile_dict(values_us) -> dict:
-    if len(values_us) == 0:
-        return {"p50": None, "p99": None, "max": None}
-    v = np.asarray(values_us, dtype=float)
-    return {"p50": float(np.percentile(v, 50)), "p99": float(np.percentile(v, 99)), "max": float(v.max())}
-
-
 def reversals_per_minute(commands_rad, duration_s: float) -> float:
     """Direction changes of a commanded actuator between frames, ignoring moves below a small deadband."""
     c = np.asarray(commands_rad, dtype=float)
@@ -158,7 +151,3 @@ def score_commands(frames: dict, rudder_max_rad: float, stern_max_rad: float, rp
         "saturation_fraction": float(np.mean(saturated)) if len(saturated) else 0.0,
         "max_abs_heading_correction_cmd_deg": float(np.degrees(np.max(np.abs(psi_corr)))) if len(psi_corr) else None,
     }
-
-
-def jitter_summary(values_us) -> dict:
-    return _percentile_dict(values_us)

@@ -5,7 +5,8 @@ import json
 import math
 from pathlib import Path
 
-from hil_sim.metrics import jitter_summary, score_commands, score_tracking
+from hil_sim.metrics import score_commands, score_tracking
+from hil_sim.percentiles import summary
 
 WAYPOINT_NAMES = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 
@@ -50,7 +51,7 @@ def build_metrics(record) -> dict:
                              "max": _sum(guidance.get("max_us"), control.get("max_us"))},
         "task_compute_us": {name: {"p50": t.get("p50_us"), "max": t.get("max_us")}
                             for name, t in stats["tasks"].items()},
-        "frame_compute_bench_us": jitter_summary(record.frames.column("compute_us")),
+        "frame_compute_bench_us": summary(record.frames.column("compute_us")),
         **commands,
         "failsafe_entries": record.firmware_counts["failsafe_entries"],
         "actuator_clamps": record.plant_clamps,

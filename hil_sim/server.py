@@ -26,8 +26,6 @@ from array import array
 from collections import Counter
 from pathlib import Path
 
-import numpy as np
-
 from firmware_iface.hil_contract import Home
 from firmware_iface.hil_messages import (
     ActuatorDecoder,
@@ -37,6 +35,7 @@ from firmware_iface.hil_messages import (
     odometry_from_snapshot,
     simulator_heartbeat,
 )
+from hil_sim.percentiles import summary
 from hil_sim.run_inproc import build_plant
 from hil_sim.sensors import NavSensors
 from hil_sim.server_config import (  # noqa: F401  (ServerConfig, LockstepTimeout, ... are this module's API too)
@@ -310,9 +309,9 @@ class SimServer:
             "bad_crc": endpoint["bad_crc"],
             "seq_lost": endpoint["seq_lost"],
             "endpoint": endpoint,
-            "round_trip_us": _percentiles_us(self.round_trip_ns),
-            "step_jitter_us": _percentiles_us(self.step_late_ns),
-            "control_latency_us": _percentiles_us(self.latency_ns),
+            "round_trip_us": summary(self.round_trip_ns, per_unit=1000),
+            "step_jitter_us": summary(self.step_late_ns, per_unit=1000),
+            "control_latency_us": summary(self.latency_ns, per_unit=1000),
             "pacing": self.pacing,
             "command_hold_ms": self.config.command_hold_us / 1000,
             "autopilot_mode_last": _mode_name(self.autopilot_mode),
@@ -344,17 +343,3 @@ def _mode_name(mode: int | None) -> str | None:
         return f"unknown({mode})"
 
 
-def _percentiles(values) -> dict:
-    if len(values) == 0:
-        return {"p50": None, "p99": None, "max": None, "count": 0}
-    v = np.frombuffer(values, dtype=np.int64) if isinstance(values, array) else np.asarray(values)
-    return {"p50": float(np.percentile(v, 50)), "p99": float(np.percentile(v, 99)), "max": float(v.max()),
-            "count": int(len(v))}
-
-
-def _percentiles_us(values_ns) -> dict:
-    out = _percentiles(values_ns)
-    for key in ("p50", "p99", "max"):
-        if out[key] is not None:
-            out[key] = round(out[key] / 1000.0, 3)
-    return out

@@ -17,6 +17,8 @@ import platform
 import statistics
 import time
 
+from hil_sim.percentiles import percentile
+
 BAR_STEPS_PER_S = 25_000
 BAR_US_PER_STEP = 40.0
 
@@ -25,11 +27,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int, default=20_000, help="steps per measurement (default 20000)")
     parser.add_argument("--vehicle", default="nps_auv", help="vehicle name or .toml path")
     parser.add_argument("--still", action="store_true", help="no current and straight running (lightest case)")
-
-
-def _percentile(sorted_values: list[int], frac: float) -> float:
-    i = min(len(sorted_values) - 1, max(0, math.ceil(frac * len(sorted_values)) - 1))
-    return float(sorted_values[i])
 
 
 def _fresh_plant(vehicle, still: bool):
@@ -77,8 +74,8 @@ def measure(vehicle, steps: int, still: bool = False) -> dict:
         "workload": "still water, straight" if still else "1.5 kn current, rudder 10 deg, stern 5 deg, 1200 rpm",
         "dt_s": plant.dt_s,
         "steps": steps,
-        "median_us_per_step": _percentile(samples, 0.5) / 1000.0,
-        "p99_us_per_step": _percentile(samples, 0.99) / 1000.0,
+        "median_us_per_step": percentile(samples, 0.5) / 1000.0,
+        "p99_us_per_step": percentile(samples, 0.99) / 1000.0,
         "max_us_per_step": samples[-1] / 1000.0,
         "timer_overhead_us": statistics.median(overhead) / 1000.0,
         "mean_us_per_step": mean_us,

@@ -9,6 +9,8 @@ from __future__ import annotations
 import shutil
 import subprocess
 
+from hil_sim.percentiles import nearest_rank
+
 HISTOGRAM_US = 10_000  # latencies above 10 ms are counted as overflows (their max is still exact)
 
 
@@ -33,7 +35,7 @@ def parse_output(text: str) -> dict:
     overflows = header.get("Histogram Overflows", 0)
 
     def percentile(fraction: float) -> int:
-        rank = max(1, -(-(round(fraction * 1_000_000) * total) // 1_000_000))
+        rank = nearest_rank(fraction, total)
         seen = 0
         for latency_us in sorted(counts):
             seen += counts[latency_us]

@@ -15,6 +15,7 @@ import subprocess
 import sys
 
 from autopilot.executive import Executive
+from hil_sim.percentiles import summary
 
 _WITNESS = r"""
 import ctypes, ctypes.util, json, os, sys, time
@@ -118,15 +119,6 @@ def overlapping_gap(gaps: list, t_from_ns: int, t_to_ns: int) -> tuple[int, int]
     return None
 
 
-def _quantiles_us(values_ns: list[int]) -> dict:
-    if not values_ns:
-        return {"p50": 0.0, "p99": 0.0, "max": 0.0}
-    ordered = sorted(values_ns)
-    n = len(ordered)
-    rank = lambda f: ordered[max(0, -(-(round(f * 1_000_000) * n) // 1_000_000) - 1)]  # noqa: E731
-    return {"p50": rank(0.5) / 1000, "p99": rank(0.99) / 1000, "max": ordered[-1] / 1000}
-
-
 def attribute_to_stalls(executive: Executive, witness: dict, bar_us: float) -> dict:
     """Which late frames and overruns coincide with a stall the witness saw on the other CPU.
 
@@ -163,7 +155,7 @@ def attribute_to_stalls(executive: Executive, witness: dict, bar_us: float) -> d
         "witness_longest_gap_ms": max(((w - a) / 1e6 for a, w in gaps), default=0.0),
         "late_frames": late_frames,
         "late_frames_in_machine_stalls": sum(1 for f in late_frames if f["machine_stall_ms"] is not None),
-        "jitter_us_outside_machine_stalls": _quantiles_us(kept),
+        "jitter_us_outside_machine_stalls": summary(kept, per_unit=1000, empty=0.0),
         "overruns": overruns,
         # explained: the machine stopped (witness), or a task broke its budget (software, named)
         "unexplained_overruns": sum(1 for o in overruns if o["machine_stall_ms"] is None
