@@ -10,18 +10,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-
-class CommandLineError(Exception):
-    """A bad value on the command line or in a file it names: printed as one line, exit status 2."""
-
-
-class OneLineArgumentParser(argparse.ArgumentParser):
-    """argparse whose usage errors are one line naming the bad argument and value (exit status 2),
-    like every other command-line error here; the full usage stays one `--help` away."""
-
-    def error(self, message: str):
-        one_line = " ".join(message.split())
-        self.exit(2, f"{self.prog}: error: {one_line} (see {self.prog} --help)\n")
+from firmware_iface.platform.cli_options import CommandLineError, OneLineArgumentParser
 
 
 def build_parser(prog: str, description: str, commands: dict[str, tuple[str, str]]) -> argparse.ArgumentParser:

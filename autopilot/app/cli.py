@@ -26,32 +26,26 @@ import sys
 import time
 from pathlib import Path
 
+from firmware_iface.platform.cli_options import (CommandLineError, OneLineArgumentParser, add_clock_mode_options,
+                                                 add_link_option, add_process_options, add_run_folder_options,
+                                                 check_link_guards)
+
 PROG = "auv-autopilot"
 DEFAULT_GCS_URL = "udpout:127.0.0.1:14550"
 
 
-class UsageError(Exception):
+class UsageError(CommandLineError):
     """A bad command-line value or file: printed as one line, exit status 2."""
 
 
-class _OneLineParser(argparse.ArgumentParser):
-    """Usage errors as one line naming the bad argument (exit status 2), like every other error here."""
-
-    def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = _OneLineParser(prog=PROG, description="The AUV autopilot firmware as a HIL process.")
-    p.add_argument("--link", required=True, metavar="URL",
-                   help="HIL link: udpin:HOST:PORT, udpout:HOST:PORT, tcp:/tcpin:HOST:PORT, DEVICE,BAUD")
+    p = OneLineArgumentParser(prog=PROG, description="The AUV autopilot firmware as a HIL process.")
+    add_link_option(p, "HIL link: udpin:HOST:PORT, udpout:HOST:PORT, tcp:/tcpin:HOST:PORT, DEVICE,BAUD")
     p.add_argument("--mission", required=True, type=Path, metavar="FILE", help="mission, QGC WPL 110 file")
     p.add_argument("--gains", default="nps_auv_u1p5", help="gains file name or path (default nps_auv_u1p5)")
     p.add_argument("--arith", choices=("float", "fixed"), default="float", help="arithmetic of the laws")
-    mode = p.add_mutually_exclusive_group()
-    mode.add_argument("--lockstep", dest="lockstep", action="store_true", default=True,
-                      help="frames on the samples' time stamps (default)")
-    mode.add_argument("--realtime", dest="lockstep", action="store_false", help="2 Hz frames on the wall clock")
+    add_clock_mode_options(p, lockstep_help="frames on the samples' time stamps (default)",
+                           realtime_help="2 Hz frames on the wall clock")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="set a parameter (repeatable), e.g. FS_TIMEOUT_MS=1500")
     p.add_argument("--params", type=Path, metavar="FILE",
@@ -62,26 +56,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gcs", default=DEFAULT_GCS_URL, metavar="URL",
                    help=f"ground-station link (default {DEFAULT_GCS_URL}, where QGroundControl and MAVProxy "
                         "listen); 'none' disables it")
-    p.add_argument("--out", type=Path, metavar="DIR",
-                   help="write frames.csv, autopilot_stats.json, gcs.tlog, autopilot_hil.tlog here")
-    p.add_argument("--duration-s", type=float, metavar="S",
-                   help="stop after S s: of sample time in lockstep, of wall time after the first frame in real time")
+    add_run_folder_options(p, out_help="write frames.csv, autopilot_stats.json, gcs.tlog, autopilot_hil.tlog here",
+                           duration_help="stop after S s: of sample time in lockstep, of wall time after the first "
+                                         "frame in real time")
     p.add_argument("--exit-on-complete", action="store_true",
                    help="exit once the last waypoint is captured (the bench's way to end a run)")
     p.add_argument("--exit-when-sim-stops", action="store_true",
                    help="exit once the simulator's HEARTBEAT says it stopped stepping (MAV_STATE_STANDBY)")
     p.add_argument("--ready-file", type=Path, metavar="FILE",
                    help="write {pid, link, local_address} as JSON here once the link is open")
-    p.add_argument("--parent-pid", type=int, metavar="PID",
-                   help="exit when this parent process dies (set by auv-hil run)")
-    p.add_argument("--no-rt", action="store_true",
-                   help="real time: do not apply SCHED_FIFO, mlockall, timer slack, GC freeze")
-    p.add_argument("--fault", metavar="SPEC", default=None,
-                   help="inject faults on the HIL link, e.g. loss=0.1,dup=0.02,reorder=0.02,delay-ms=50,"
-                        "jitter-ms=20,corrupt=0.01,seed=7 (docs/faults.md)")
-    p.add_argument("--signing-key", type=Path, metavar="FILE",
-                   help="sign the HIL link with this key file; unsigned or wrongly signed frames are refused "
-                        "(docs/security.md)")
+    add_process_options(p)
     p.add_argument("--gcs-signing-key", type=Path, metavar="FILE",
                    help="sign the ground-station link; mission, parameter and command traffic accepted only "
                         "signed (policy gcs, docs/security.md)")
@@ -143,21 +127,15 @@ def load_setup(args):
 
 def check_link_options(args) -> None:
     """UsageError naming a bad --fault spec, key file or --gcs-sysids list before any link is opened."""
-    from firmware_iface.fault_injection import FaultSpec
     from firmware_iface.frame_filters import SysidAllowList
     from firmware_iface.signing import SigningKeyError, load_key_file
 
-    if args.fault:
+    check_link_guards(args)
+    if args.gcs_signing_key is not None:
         try:
-            FaultSpec.parse(args.fault)
-        except ValueError as exc:
-            raise UsageError(f"--fault: {exc}") from exc
-    for option, path in (("--signing-key", args.signing_key), ("--gcs-signing-key", args.gcs_signing_key)):
-        if path is not None:
-            try:
-                load_key_file(path)
-            except (SigningKeyError, OSError) as exc:
-                raise UsageError(f"{option}: {exc}") from exc
+            load_key_file(args.gcs_signing_key)
+        except (SigningKeyError, OSError) as exc:
+            raise UsageError(f"--gcs-signing-key: {exc}") from exc
     if args.gcs_sysids is not None:
         try:
             SysidAllowList.parse(args.gcs_sysids)
@@ -218,7 +196,7 @@ def main(argv=None) -> int:
             except (ValueError, LinkOpenError) as exc:
                 link.close()
                 raise UsageError(f"--gcs {exc}") from exc
-    except UsageError as exc:
+    except CommandLineError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
     from firmware_iface.platform.process_control import StopFlag, die_with_parent

@@ -16,9 +16,10 @@ import dataclasses
 import logging
 import math
 import sys
-from pathlib import Path
 
-from hil_sim.cli_dispatch import CommandLineError, OneLineArgumentParser
+from firmware_iface.platform.cli_options import (CommandLineError, OneLineArgumentParser, add_clock_mode_options,
+                                                 add_link_option, add_process_options, add_run_folder_options,
+                                                 check_link_guards)
 
 PROG = "auv-sim"
 
@@ -40,20 +41,15 @@ NOISE_OPTIONS = (
 def build_parser() -> argparse.ArgumentParser:
     p = OneLineArgumentParser(
         prog=PROG, description="The AUV simulator as a HIL process (also: auv-sim maneuver steady|turn|zigzag).")
-    p.add_argument("--link", required=True, metavar="URL",
-                   help="HIL link: udpout:HOST:PORT (bench convention), udpin:, tcp:, tcpin:, DEVICE,BAUD")
-    mode = p.add_mutually_exclusive_group()
-    mode.add_argument("--lockstep", dest="lockstep", action="store_true", default=True,
-                      help="wait for the autopilot's answer at every control frame (default)")
-    mode.add_argument("--realtime", dest="lockstep", action="store_false",
-                      help="step at 100 Hz of wall time, stream state at --state-rate-hz")
+    add_link_option(p, "HIL link: udpout:HOST:PORT (bench convention), udpin:, tcp:, tcpin:, DEVICE,BAUD")
+    add_clock_mode_options(p, lockstep_help="wait for the autopilot's answer at every control frame (default)",
+                           realtime_help="step at 100 Hz of wall time, stream state at --state-rate-hz")
     p.add_argument("--scenario", default="paper", help="scenario name (paper, paper-current) or .toml path")
     p.add_argument("--current-kn", type=float, metavar="KN", help="override the scenario's current speed (knots)")
     p.add_argument("--current-toward-deg", type=float, metavar="DEG",
                    help="override the direction the current flows toward (degrees from north)")
-    p.add_argument("--out", type=Path, metavar="DIR", help="write truth.csv, sim_stats.json, hil_sim.tlog here")
-    p.add_argument("--duration-s", type=float, metavar="S",
-                   help="simulated seconds to run at most (default: the scenario's time limit)")
+    add_run_folder_options(p, out_help="write truth.csv, sim_stats.json, hil_sim.tlog here",
+                           duration_help="simulated seconds to run at most (default: the scenario's time limit)")
     p.add_argument("--state-rate-hz", type=float, default=20.0, help="real time: state stream rate (default 20)")
     p.add_argument("--no-hil-state", action="store_true", help="send ODOMETRY only, no HIL_STATE_QUATERNION")
     p.add_argument("--stop-on-complete", action="store_true",
@@ -70,16 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="test option: fall silent (send nothing) at this simulated time")
     p.add_argument("--mute-for-s", type=float, default=0.0, metavar="S",
                    help="... for this long: simulated s in real time, wall s in lockstep")
-    p.add_argument("--fault", metavar="SPEC", default=None,
-                   help="inject faults on the HIL link, e.g. loss=0.1,dup=0.02,reorder=0.02,delay-ms=50,"
-                        "jitter-ms=20,corrupt=0.01,seed=7 (docs/faults.md)")
-    p.add_argument("--signing-key", type=Path, metavar="FILE",
-                   help="sign the HIL link with this key file; unsigned or wrongly signed frames are refused "
-                        "(docs/security.md)")
     p.add_argument("--session", type=int, metavar="N", help="session number 0..255 (default random)")
-    p.add_argument("--parent-pid", type=int, metavar="PID", help="exit when this parent process dies")
-    p.add_argument("--no-rt", action="store_true",
-                   help="real time: do not apply SCHED_FIFO, mlockall, timer slack, GC freeze")
+    add_process_options(p)
     return p
 
 
@@ -166,23 +154,13 @@ def run(args: argparse.Namespace) -> int:
     from firmware_iface.platform.process_control import StopFlag, die_with_parent
     from firmware_iface.codec import MavEndpoint
     from firmware_iface.hil_contract import SIMULATOR_COMPONENT_ID, SIMULATOR_SYSTEM_ID
-    from firmware_iface.fault_injection import FaultSpec, wrap_link
+    from firmware_iface.fault_injection import wrap_link
     from firmware_iface.links import LinkOpenError, open_link
     from hil_sim.server import LockstepTimeout, SimServer
     from firmware_iface.tlog import TlogWriter
+    from firmware_iface.signing import attach_signing
 
-    from firmware_iface.signing import SigningKeyError, attach_signing, load_key_file
-
-    if args.fault:
-        try:
-            FaultSpec.parse(args.fault)
-        except ValueError as exc:
-            raise CommandLineError(f"--fault: {exc}") from exc
-    if args.signing_key is not None:
-        try:
-            load_key_file(args.signing_key)
-        except (SigningKeyError, OSError) as exc:
-            raise CommandLineError(f"--signing-key: {exc}") from exc
+    check_link_guards(args)
     try:
         link = wrap_link(open_link(args.link), args.fault)
     except (ValueError, LinkOpenError) as exc:
