@@ -13,7 +13,6 @@ from autopilot.params import ParamSet
 from autopilot.records import NavInput
 
 REFERENCE_WAYPOINTS_NED = ((0.0, 0.0, 5.0), (300.0, 0.0, 30.0), (300.0, 300.0, 40.0), (600.0, 300.0, 40.0))
-REFERENCE_WAYPOINT_NAMES = ("A", "B", "C", "D")
 
 
 def reference_mission() -> Mission:

@@ -19,7 +19,6 @@ from itertools import accumulate
 
 _EXACT_LIMIT = 256  # below this every integer value has its own bin
 _SUB_BITS = 7  # 2**7 = 128 bins per octave above the exact range
-_SUB_COUNT = 1 << _SUB_BITS
 
 
 def bin_index(value: int) -> int:

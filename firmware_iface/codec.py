@@ -7,15 +7,15 @@
 Framing is our own (`mav_framing`), so every byte is counted; decoding the payload of a checked
 frame is pymavlink's. Nothing the peer sends can raise out of `poll`: whatever fails is counted.
 
-Seams for later work (issue 7):
+Hooks, each used by the module named:
 - `frame_filter(header, frame) -> str | None`: called for every CRC-valid inbound frame before it is
-  decoded; a returned string refuses the frame and is counted under `refused[reason]`. Signature
-  verification and system-id allow-lists plug in here.
+  decoded; a returned string refuses the frame and is counted under `refused[reason]` (signature
+  check: firmware_iface.signing; system-id allow-list: firmware_iface.frame_filters).
 - outbound signing: `endpoint.tx_mav.signing` is pymavlink's signing state for frames we send
   (the receive side never uses pymavlink's signature check: that is the frame filter's job).
-- `frame_tap(direction, frame)`: sees every sent frame ("out") and every accepted frame ("in"),
-  for a .tlog writer or a monitor.
-- wrap the Link (fault injection) without touching this class.
+- `frame_tap(direction, frame)`: sees every sent frame ("out") and every accepted frame ("in")
+  (the .tlog writer, firmware_iface.tlog).
+- the Link can be wrapped without touching this class (fault injection, firmware_iface.fault_injection).
 """
 from __future__ import annotations
 

@@ -38,16 +38,13 @@ from firmware_iface.hil_messages import (
 from hil_sim.percentiles import summary
 from hil_sim.run_inproc import build_plant
 from hil_sim.sensors import NavSensors
-from hil_sim.server_config import (  # noqa: F401  (ServerConfig, LockstepTimeout, ... are this module's API too)
+from hil_sim.server_config import (
     AUTOPILOT_SILENCE_NS,
     HEARTBEAT_PERIOD_NS,
     PLANT_RATE_HZ,
-    SIM_DT_NS,
-    STEPS_PER_FRAME,
     LockstepTimeout,
     ServerConfig,
     ServerCounters,
-    SimServerError,
 )
 from hil_sim.truth_log import TruthLog
 

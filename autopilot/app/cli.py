@@ -90,11 +90,6 @@ def parse_params(items: list[str]) -> dict:
     return out
 
 
-def load_frame_config(args):
-    """The FrameConfig for the command line's mission, parameters, gains and arithmetic."""
-    return load_setup(args)[0]
-
-
 def load_setup(args):
     """(FrameConfig, home GeoOrigin of the mission file) for the command line; UsageError naming the bad
     option, file or line."""

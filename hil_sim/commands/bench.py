@@ -1,33 +1,26 @@
-"""`auv-hil bench NAME`: each benchmark is a module hil_sim.bench.NAME with configure/run."""
+"""`auv-hil bench NAME`: each benchmark is a module hil_sim.bench.NAME with configure/run, imported when chosen."""
 from __future__ import annotations
 
 import argparse
-import importlib
+
+from hil_sim.cli_dispatch import add_commands
 
 BENCHMARKS = {
-    "plant": "µs per RK4 step of the full 6-DOF model, and steps per second",
-    "timing": "the 2 Hz executive: release jitter, overruns, skips, frame compute",
-    "hil": "real-time factor of a lockstep two-process HIL run over UDP",
+    "plant": ("hil_sim.bench.plant", "µs per RK4 step of the full 6-DOF model, and steps per second"),
+    "timing": ("hil_sim.bench.timing", "the 2 Hz executive: release jitter, overruns, skips, frame compute"),
+    "hil": ("hil_sim.bench.hil", "real-time factor of a lockstep two-process HIL run over UDP"),
 }
 
 
+def _setup(bench_parser: argparse.ArgumentParser, module) -> None:
+    bench_parser.add_argument("--json", action="store_true", help="print the figures as one JSON object")
+    module.configure(bench_parser)
+    bench_parser.set_defaults(_bench_module=module)
+
+
 def configure(parser: argparse.ArgumentParser) -> None:
-    sub = parser.add_subparsers(dest="bench", metavar="NAME")
-    sub.required = True
-    for name, help_text in BENCHMARKS.items():
-        bench_parser = sub.add_parser(name, help=help_text, description=help_text)
-        bench_parser.add_argument("--json", action="store_true", help="print the figures as one JSON object")
-        try:
-            module = importlib.import_module(f"hil_sim.bench.{name}")
-        except ImportError:
-            module = None
-        if module is not None:
-            module.configure(bench_parser)
-        bench_parser.set_defaults(_bench_module=module, _bench_name=name)
+    add_commands(parser, BENCHMARKS, dest="bench", metavar="NAME", setup=_setup)
 
 
 def run(args: argparse.Namespace) -> int:
-    if args._bench_module is None:
-        print(f"auv-hil bench: the '{args._bench_name}' benchmark is not built yet")
-        return 2
     return int(args._bench_module.run(args) or 0)

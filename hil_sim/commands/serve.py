@@ -81,7 +81,7 @@ def build_config(args):
     """The ServerConfig of the command line; CommandLineError naming a bad value."""
     from hil_sim.scenario import KNOT_M_S, ScenarioError, load_scenario
     from hil_sim.sensors import SensorNoise
-    from hil_sim.server import ServerConfig
+    from hil_sim.server_config import ServerConfig
 
     try:
         scenario = load_scenario(args.scenario)
@@ -156,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
     from firmware_iface.hil_contract import SIMULATOR_COMPONENT_ID, SIMULATOR_SYSTEM_ID
     from firmware_iface.fault_injection import wrap_link
     from firmware_iface.links import LinkOpenError, open_link
-    from hil_sim.server import LockstepTimeout, SimServer
+    from hil_sim.server import SimServer
+    from hil_sim.server_config import LockstepTimeout
     from firmware_iface.tlog import TlogWriter
     from firmware_iface.signing import attach_signing
 
