@@ -45,8 +45,9 @@ PTY_BAUD = 115200
 STARTUP_TIMEOUT_S = 30.0
 # After the simulator stopped, the autopilot gets this long to exit by itself before it is told to.
 AUTOPILOT_EXIT_GRACE_S = 3.0
-# After the autopilot exited first, the simulator gets this long (it sees the end of the stream).
-SIM_EXIT_GRACE_S = 2.0
+# After the autopilot exited first, the simulator gets this long (it sees the end of the stream, then writes
+# truth.csv: tens of thousands of rows, seconds on a loaded machine; a SIGTERM then would lose the run).
+SIM_EXIT_GRACE_S = 20.0
 POLL_S = 0.01
 RESULT_FILES = ("truth.csv", "frames.csv", "sim_stats.json", "autopilot_stats.json", "hil_sim.tlog",
                 "hil_processes.json", "hil_run.json", "autopilot_ready.json", "gcs.tlog", "autopilot_hil.tlog")
