@@ -60,8 +60,13 @@ def test_a_table_that_cannot_be_scheduled_is_refused_naming_the_problem(table, m
 
 def test_slack_budgets_do_not_count_against_the_frame():
     clock = FakeClock()
-    Executive([Task("ctl", 1, 100_000, _noop), Task("tm", 1, 100_000, _noop, slack=True)],
-              clock, clock, T)
+    control, telemetry = Task("ctl", 1, 100_000, _noop), Task("tm", 1, 100_000, _noop, slack=True)
+    ex = Executive([control, telemetry], clock, clock, T, t0_ns=0)   # 100 ms of firm budget in a 100 ms frame
+    ex.run(2)
+    assert {name: s["runs"] for name, s in ex.stats_snapshot()["tasks"].items()} == {"ctl": 2, "tm": 2}
+    firm = Task("tm", 1, 100_000, _noop)                              # the same budget, not slack
+    with pytest.raises(ExecutiveConfigError, match="add up to 200000 µs"):
+        Executive([control, firm], clock, clock, T)
 
 
 @pytest.mark.parametrize("period", [999, 0, -5, 1.5, True, "500ms"])

@@ -4,7 +4,6 @@ without a restart of its own; the simulator holds the last command for COMMAND_H
 neutral and propeller stopped, and hands control back to a restarted autopilot."""
 import csv
 import json
-import os
 import signal
 import socket
 import subprocess
@@ -20,6 +19,9 @@ pytestmark = pytest.mark.slow
 FS_TIMEOUT_S = 1.5
 FRAME_S = 0.5
 COMMAND_HOLD_S = 1.5
+AUTOPILOT_SILENCE_S = 3.0   # hil_sim.server_config.AUTOPILOT_SILENCE_NS
+DRIVE_AFTER_S = 3.0    # how long the restarted autopilot drives before the simulator is stopped
+NEW_STREAM_S = 3.5     # the second simulator's run: about seven frames on the new stream
 SLACK_S = 1.0          # a shared, noisy machine: generous bounds on every wall-clock interval
 MISSION = "hil_sim/scenarios/paper.waypoints"
 ROOT = Path(__file__).resolve().parents[2]
@@ -61,9 +63,9 @@ def children(folder: Path):
         kids.cleanup()
 
 
-def _autopilot(kids, name, port, out: Path, ready: Path):
+def _autopilot(kids, name, port, out: Path, ready: Path, *extra: str):
     return kids.start(name, "autopilot.app.cli", "--link", f"udpin:127.0.0.1:{port}", "--mission", MISSION,
-                      "--realtime", "--no-rt", "--gcs", "none", "--out", str(out), "--ready-file", str(ready))
+                      "--realtime", "--no-rt", "--gcs", "none", "--out", str(out), "--ready-file", str(ready), *extra)
 
 
 def _simulator(kids, name, port, out: Path, session: int, duration_s: float):
@@ -79,6 +81,17 @@ def _wait_file(path: Path, timeout_s: float = 30.0) -> None:
         time.sleep(0.05)
 
 
+def _wait_log(kids, name: str, text: str, timeout_s: float = 30.0) -> int:
+    """Waits until the child `name`'s log holds `text` (its processes log each event as it happens);
+    returns time.monotonic_ns() when it was seen."""
+    path = kids.folder / f"{name}.log"
+    deadline = time.monotonic() + timeout_s
+    while text not in path.read_text(errors="replace"):
+        assert time.monotonic() < deadline, f"{name} never logged {text!r}:\n{path.read_text(errors='replace')}"
+        time.sleep(0.02)
+    return time.monotonic_ns()
+
+
 def _events(stats: dict, name: str) -> list[dict]:
     return [e for e in stats["events"] if e["event"] == name]
 
@@ -91,22 +104,21 @@ def test_a_killed_simulator_makes_the_autopilot_fail_safe_and_a_new_one_is_follo
     port = _free_udp_port()
     ap_out = tmp_path / "ap"
     with children(tmp_path) as kids:
-        autopilot = _autopilot(kids, "autopilot", port, ap_out, tmp_path / "ready.json")
+        # --exit-when-sim-stops: the autopilot ends when the second simulator ends its run (a STANDBY heartbeat)
+        autopilot = _autopilot(kids, "autopilot", port, ap_out, tmp_path / "ready.json", "--exit-when-sim-stops")
         _wait_file(tmp_path / "ready.json")
         first = _simulator(kids, "sim1", port, tmp_path / "sim1", session=11, duration_s=60)
-        time.sleep(3.5)
+        _wait_log(kids, "autopilot", "state stream started (session 11")
+        time.sleep(2 * FRAME_S)                      # two frames answered on the first stream
         first.send_signal(signal.SIGKILL)
         killed_ns = time.monotonic_ns()
         first.wait(timeout=10)
-        time.sleep(3.0)                              # well past FS_TIMEOUT: the autopilot is in failsafe
-        restarted_ns = time.monotonic_ns()
-        second = _simulator(kids, "sim2", port, tmp_path / "sim2", session=12, duration_s=60)
-        time.sleep(4.5)
+        _wait_log(kids, "autopilot", "FAILSAFE: no valid state sample")
         assert autopilot.poll() is None, "the autopilot must survive its simulator's death"
-        autopilot.send_signal(signal.SIGTERM)
-        assert autopilot.wait(timeout=15) == 128 + signal.SIGTERM
-        second.send_signal(signal.SIGTERM)
-        second.wait(timeout=15)
+        restarted_ns = time.monotonic_ns()
+        second = _simulator(kids, "sim2", port, tmp_path / "sim2", session=12, duration_s=NEW_STREAM_S)
+        assert second.wait(timeout=60) == 0
+        assert autopilot.wait(timeout=15) == 0
     stats = _read(ap_out / "autopilot_stats.json")
     (enter,), (leave,) = _events(stats, "failsafe_enter"), _events(stats, "failsafe_exit")
     (new_stream,) = _events(stats, "new_stream")
@@ -132,15 +144,21 @@ def test_a_killed_autopilot_gets_the_command_hold_then_the_safe_action_and_a_res
     with children(tmp_path) as kids:
         first = _autopilot(kids, "ap1", port, tmp_path / "ap1", tmp_path / "ready1.json")
         _wait_file(tmp_path / "ready1.json")
-        sim = _simulator(kids, "sim", port, sim_out, session=21, duration_s=13)
-        time.sleep(3.5)
+        sim = _simulator(kids, "sim", port, sim_out, session=21, duration_s=60)
+        _wait_log(kids, "ap1", "state stream started (session 21")
+        time.sleep(2 * FRAME_S)                      # two frames answered: the simulator holds a command
         first.send_signal(signal.SIGKILL)
         killed_ns = time.monotonic_ns()
         first.wait(timeout=10)
-        time.sleep(4.0)
+        _wait_log(kids, "sim", "no valid actuator command for")
+        # the simulator counts a new autopilot after more than AUTOPILOT_SILENCE_S of heartbeat silence
+        time.sleep(max(0.0, killed_ns / 1e9 + AUTOPILOT_SILENCE_S + 0.3 - time.monotonic()))
         restarted_ns = time.monotonic_ns()
         _autopilot(kids, "ap2", port, tmp_path / "ap2", tmp_path / "ready2.json")
-        assert sim.wait(timeout=60) == 0                     # the simulator runs its duration through
+        _wait_log(kids, "sim", "valid actuator commands again")
+        time.sleep(DRIVE_AFTER_S)                    # the new autopilot drives for a while before the stop
+        sim.send_signal(signal.SIGTERM)
+        assert sim.wait(timeout=15) == 128 + signal.SIGTERM   # the run folder is written all the same
     stats = _read(sim_out / "sim_stats.json")
     (expired,), (recovered,) = _events(stats, "command_hold_expired"), _events(stats, "command_hold_recovered")
     held_s = (expired["wall_ns"] - killed_ns) / 1e9
@@ -156,7 +174,7 @@ def test_a_killed_autopilot_gets_the_command_hold_then_the_safe_action_and_a_res
     # the documented safe action, reached before control came back: planes neutral, propeller stopped
     assert abs(last_safe["rudder_rad"]) < 1e-3 and abs(last_safe["stern_plane_rad"]) < 1e-3
     assert abs(last_safe["propeller_rpm"]) < 1.0
-    after = [r for r in rows if r["t_s"] > recovered["sim_t_us"] / 1e6 + 2.0]
+    after = [r for r in rows if r["t_s"] > recovered["sim_t_us"] / 1e6 + DRIVE_AFTER_S - 1.0]
     assert after and max(r["propeller_rpm"] for r in after) > 500.0     # the new autopilot drives again
     print(f"\nautopilot killed: hold expired {held_s:.2f} s later, {stats['counters']['safe_steps']} safe "
           f"steps, control back {(recovered['wall_ns'] - restarted_ns) / 1e9:.2f} s after the restart")

@@ -82,6 +82,7 @@ def write_synthetic_run(folder: Path, scenario: str = "paper", current_kn: float
     if stop_at_s is not None:
         truth = truth[truth[:, 0] <= stop_at_s]
         frames = [row for row in frames if row[0] <= stop_at_s]
+    truth = np.vectorize(lambda v: float(f"{v:.7g}"))(truth)   # scored as truth.csv stores it (7 digits)
     np.savetxt(folder / "truth.csv", truth, delimiter=",", header=",".join(TRUTH_COLUMNS), comments="",
                fmt="%.7g")
     with open(folder / "frames.csv", "w", newline="") as fh:
