@@ -9,6 +9,7 @@ BENCHMARKS = {
     "plant": ("hil_sim.bench.plant", "µs per RK4 step of the full 6-DOF model, and steps per second"),
     "timing": ("hil_sim.bench.timing", "the 2 Hz executive: release jitter, overruns, skips, frame compute"),
     "hil": ("hil_sim.bench.hil", "real-time factor of a lockstep two-process HIL run over UDP"),
+    "all": ("hil_sim.bench.all", "every benchmark as its own command; --markdown FILE writes docs/benchmarks.md"),
 }
 
 
