@@ -1,10 +1,11 @@
 # The two commands a user needs: `make demo` and `make test`. Each creates .venv when it is missing.
+# `make test-fast`: everything not marked slow (unit and in-process); `make lint`: ruff and the layer contracts.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test venv clean bench
+.PHONY: demo test test-fast lint venv clean bench
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -17,12 +18,18 @@ venv: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow"
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/lint-imports --no-logo
+
 demo: $(STAMP)
 	$(BIN)/auv-hil demo
 
 bench: $(STAMP)
-	$(BIN)/auv-hil bench plant
-	$(BIN)/auv-hil bench timing --seconds 10
+	$(BIN)/auv-hil bench all --markdown docs/benchmarks.md
 
 clean:
 	rm -rf $(VENV) runs build *.egg-info

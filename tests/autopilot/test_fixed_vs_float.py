@@ -21,6 +21,8 @@ from autopilot.mission import Mission, MissionError
 from autopilot.params import ParamSet
 from autopilot.records import NavInput
 
+pytestmark = pytest.mark.slow   # closed-loop frame sequences, 2-6 s each
+
 LSB = 2.0 ** -16
 TANH_TABLE_ERR = 5e-5 + 7e-5          # float table vs tanh, plus fixed table vs tanh (the bounds test_arith checks)
 

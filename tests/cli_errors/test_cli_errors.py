@@ -4,6 +4,8 @@ import pytest
 
 from cli_cases import CASES, all_outcomes, remove_files
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module", autouse=True)
 def _cleanup():

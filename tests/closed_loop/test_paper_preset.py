@@ -3,6 +3,9 @@
 With sign(sigma) both surfaces bang between their limits (the paper's pitch law would be unstable as a linear
 law on this vehicle); with the boundary layer the saturated switching term dominates and the mission is flown.
 """
+import pytest
+
+pytestmark = pytest.mark.slow
 
 
 def test_paper_constants_with_sign_chatter_the_planes_between_their_limits(fly):

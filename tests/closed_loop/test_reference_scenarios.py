@@ -6,6 +6,8 @@ import pytest
 
 from autopilot.params import PAPER_LAW_PARAMS
 
+pytestmark = pytest.mark.slow
+
 SCENARIOS = ("paper", "paper-current")
 TRACK_RMS_BAR_M = 0.5
 # Physics of the crab on BC: asin(0.7717 * sin 70deg / 1.5) (DESIGN.md)

@@ -18,6 +18,7 @@ def _bench(*args):
     return done
 
 
+@pytest.mark.slow
 def test_the_json_output_has_every_figure_the_bench_promises():
     done = _bench("--seconds", "1", "--rate-hz", "20", "--json", "--no-cyclictest",
                   "--compute-calls", "20")
@@ -39,6 +40,7 @@ def test_the_json_output_has_every_figure_the_bench_promises():
     assert result["bars"]["jitter_p99_us_limit"] == 200.0
 
 
+@pytest.mark.slow
 def test_the_text_output_names_each_figure():
     done = _bench("--seconds", "0.5", "--rate-hz", "10", "--no-cyclictest", "--compute-calls", "5",
                   "--no-realtime")
@@ -48,6 +50,7 @@ def test_the_text_output_names_each_figure():
         assert words in done.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["--seconds", "0"], "--seconds"),
     (["--rate-hz", "-2"], "--rate-hz"),

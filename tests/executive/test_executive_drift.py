@@ -1,4 +1,5 @@
 """Fake clock: a million frames with wake-up jitter and a 1/3 s period stay exactly on the grid."""
+import pytest
 from fractions import Fraction
 
 from firmware_iface.platform.clocks import FakeClock
@@ -22,6 +23,7 @@ def _checker(clock, t0_ns, period: Fraction, latency):
     return check, state
 
 
+@pytest.mark.slow
 def test_a_million_frames_at_500_ms_do_not_drift_by_a_nanosecond():
     t0 = 7 * MS
     latency = lambda n: (n % 7) * 1_000  # noqa: E731  0..6 µs of wake-up jitter, never accumulated

@@ -89,6 +89,7 @@ def test_the_snapshot_is_plain_json_with_the_keys_telemetry_and_metrics_need():
     assert (snap["frames"], snap["overruns"], snap["skips"]) == (5, 1, 1)
 
 
+@pytest.mark.slow
 def test_running_frames_does_not_grow_memory():
     clock = FakeClock()
     table = [Task("control", 1, 1_000, clock.task(lambda k: (k % 13) * 10_000)),

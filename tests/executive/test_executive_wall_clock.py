@@ -15,6 +15,8 @@ from firmware_iface.platform.clocks import WallClock
 from autopilot.executive import Executive, Task, period_for_rate_hz
 from hil_sim.bench.timing_load import CpuLoad
 
+pytestmark = pytest.mark.slow
+
 MS = 1_000_000
 
 

@@ -1,4 +1,6 @@
 """Faults over real loopback UDP: what the fault layer says it dropped is exactly what is missing."""
+import pytest
+
 from firmware_iface.codec import MavEndpoint
 from firmware_iface.fault_injection import FaultSpec, FaultyLink, wrap_link
 from faults_helpers import heartbeat, settle, udp_links
@@ -6,6 +8,7 @@ from faults_helpers import heartbeat, settle, udp_links
 BATCH = 50   # drain between batches so the loopback socket buffer never overflows
 
 
+@pytest.mark.slow
 def test_ten_percent_loss_each_way_drops_what_the_counters_say_and_the_rest_arrives():
     with udp_links() as (bound, connected):
         # The bound side learns its peer from one datagram before the faults go on.

@@ -44,6 +44,8 @@ ops_st = st.lists(st.one_of(
     st.tuples(st.just("char"), st.integers(0, 100_000), st.characters()),
 ), min_size=1, max_size=5)
 
+pytestmark = pytest.mark.slow
+
 
 def mutate(text: str, ops) -> str:
     for kind, where, arg in ops:

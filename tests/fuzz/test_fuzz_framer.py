@@ -1,6 +1,7 @@
 """Fuzzing the MAVLink framer and endpoint: random bytes, and valid frames mutated every way a
 wire or an attacker can. Properties: nothing escapes, no internal exception is even caught, and
 the counters account for every byte and every frame."""
+import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
@@ -23,6 +24,8 @@ from fuzz_helpers import (
     v1_frame,
     v2_frame,
 )
+
+pytestmark = pytest.mark.slow
 
 MESSAGES = [
     autopilot_heartbeat(AutopilotMode.MISSION, armed=True),

@@ -2,6 +2,7 @@
 wrong frame ids, bad quaternions), as objects and after crossing the wire as float32. Property: the
 decoder never raises, accepts exactly what the contract (docs/hil-interface.md §5, §7) accepts, and
 counts one outcome per message."""
+import pytest
 import math
 import struct
 
@@ -21,6 +22,8 @@ from firmware_iface.hil_messages import (
 from firmware_iface.links_memory import memory_pair
 from firmware_iface.codec import MavEndpoint
 from fuzz_helpers import FUZZ, count_case
+
+pytestmark = pytest.mark.slow
 
 HOSTILE_FLOATS = [math.nan, math.inf, -math.inf, 0.0, -0.0, 1e-45, 3.4e38, -3.4e38, 1e300, -1e300, 1e6, 15.0,
                   15.000001, 6.0, 6.0000005, 100_000.0, 100_000.01, -20.0, -20.000002, 6000.0, 6000.001, 1.0]

@@ -1,5 +1,6 @@
 """Hostile sequences of mission and parameter messages (hypothesis): nothing raises, every PARAM_SET is
 answered, and the mission in force changes only together with an ACCEPTED MISSION_ACK."""
+import pytest
 import math
 
 from hypothesis import HealthCheck, given, settings
@@ -44,6 +45,8 @@ mission_msg = st.one_of(
     st.just(A.MAVLink_mission_clear_all_message(1, 1, 0)),
     st.builds(lambda s: A.MAVLink_mission_set_current_message(1, 1, s), st.integers(0, 65535)),
 )
+
+pytestmark = pytest.mark.slow
 senders = st.sampled_from([(255, 190), (255, 190), (255, 190), (254, 1)])
 
 

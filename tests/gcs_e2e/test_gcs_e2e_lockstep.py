@@ -20,6 +20,8 @@ from mav_client import download, mavlink, mavwp, read_param, upload
 
 from autopilot.mission_file import parse_qgc_wpl
 
+pytestmark = pytest.mark.slow
+
 MISSION_FILE = Path(__file__).resolve().parents[2] / "hil_sim" / "scenarios" / "paper.waypoints"
 DISARMED_FRAMES = 10
 NEW_CRUISE_M_S = 1.8

@@ -17,6 +17,8 @@ from autopilot.geo import make_origin
 from autopilot.mission import Mission
 from autopilot.mission_file import format_qgc_wpl, parse_qgc_wpl
 
+pytestmark = pytest.mark.slow
+
 HOME = make_origin(36.80, -121.90, 0.0)
 EAST_POINTS = ((0.0, 0.0, 5.0), (0.0, 300.0, 10.0), (300.0, 300.0, 10.0))   # first leg toward 090°
 RUN_S = 6.0

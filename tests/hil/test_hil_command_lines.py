@@ -120,6 +120,7 @@ def test_usage_errors_are_one_line_naming_the_argument(capsys, main, argv, names
     assert len(err.splitlines()) == 1 and names in err
 
 
+@pytest.mark.slow
 def test_auv_hil_run_with_gcs_puts_the_autopilot_on_a_ground_station_link(tmp_path):
     # a station listening on UDP hears the autopilot's submarine heartbeat during a short lockstep bench run
     import socket

@@ -14,6 +14,7 @@ def _water_speed(s):
     return math.sqrt(s.u_water_m_s**2 + s.v_water_m_s**2 + s.w_water_m_s**2)
 
 
+@pytest.mark.slow
 def test_head_current_with_zero_thrust_decays_as_quadratic_drag_says():
     # Current from dead ahead, vehicle at rest over ground: u_r(t) = u0 / (1 + k u0 t), k = r2 Cd0 / m11_eff.
     veh = nps()
@@ -31,6 +32,7 @@ def test_head_current_with_zero_thrust_decays_as_quadratic_drag_says():
     assert last.u_water_m_s < 0.35 * 0.7717
 
 
+@pytest.mark.slow
 def test_oblique_current_with_zero_thrust_the_vehicle_comes_to_drift_with_the_water():
     cur = OceanCurrent.from_knots_degrees(1.5, 20.0)
     plant = Plant(nps(), current=cur)

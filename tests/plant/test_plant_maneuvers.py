@@ -11,6 +11,7 @@ from hil_sim.maneuvers import ManeuverError, steady_speed, turning_circle, zigza
 from plant_helpers import nps
 
 
+@pytest.mark.slow
 def test_steady_from_rest_reaches_the_predicted_speed_monotonically():
     r = steady_speed(nps(), 1500.0, duration_s=300.0)
     assert r.predicted_u_m_s == pytest.approx(1.885, abs=5e-4)
@@ -19,6 +20,7 @@ def test_steady_from_rest_reaches_the_predicted_speed_monotonically():
     assert 0.0 < r.t90_s < r.t99_s < 300.0
 
 
+@pytest.mark.slow
 def test_turning_circle_geometry_is_consistent():
     r = turning_circle(nps(), 20.0, 1.5)
     assert r.direction == "port" and r.steady_turn_rate_deg_s < 0.0
@@ -31,6 +33,7 @@ def test_turning_circle_geometry_is_consistent():
     assert r.steady_speed_m_s < 1.5 and r.steady_drift_angle_deg > 0.0
 
 
+@pytest.mark.slow
 def test_turn_to_starboard_mirrors_the_turn_to_port():
     port = turning_circle(nps(), 10.0, 1.5, turns=1.0)
     stbd = turning_circle(nps(), -10.0, 1.5, turns=1.0)
@@ -39,6 +42,7 @@ def test_turn_to_starboard_mirrors_the_turn_to_port():
     assert stbd.steady_turn_rate_deg_s == pytest.approx(-port.steady_turn_rate_deg_s, rel=0.02)
 
 
+@pytest.mark.slow
 def test_more_rudder_turns_tighter():
     assert turning_circle(nps(), 20.0, 1.5, turns=1.0).tactical_diameter_m < \
         turning_circle(nps(), 10.0, 1.5, turns=1.0).tactical_diameter_m
@@ -70,6 +74,7 @@ def _cli_json(capsys, argv):
     return json.loads(capsys.readouterr().out)
 
 
+@pytest.mark.slow
 def test_cli_steady_prints_one_json_object(capsys):
     out = _cli_json(capsys, ["maneuver", "steady", "--rpm", "1000", "--start-speed", "1.2", "--duration-s", "200",
                              "--json"])
@@ -77,6 +82,7 @@ def test_cli_steady_prints_one_json_object(capsys):
     assert out["final_u_water_m_s"] == pytest.approx(0.012 * 1000 * 2 * math.pi / 60, rel=0.01)
 
 
+@pytest.mark.slow
 def test_cli_turn_and_zigzag_json(capsys):
     turn = _cli_json(capsys, ["maneuver", "turn", "--rudder-deg", "20", "--speed", "1.5", "--turns", "1", "--json"])
     assert turn["direction"] == "port" and turn["tactical_diameter_m"] > 0.0

@@ -30,6 +30,7 @@ RELEASES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case, key, speed, seconds, final_max_deg", RELEASES, ids=[r[0] for r in RELEASES])
 def test_released_from_ten_degrees_it_rights_itself_and_the_motion_decays(case, key, speed, seconds, final_max_deg):
     plant = Plant(nps())

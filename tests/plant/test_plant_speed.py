@@ -11,6 +11,7 @@ from plant_helpers import nps, run
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("rpm, start_m_s, seconds", [
     (1500.0, 1.5, 250.0),
     (1000.0, 1.0, 300.0),
@@ -27,6 +28,7 @@ def test_steady_speed_is_where_thrust_equals_drag(rpm, start_m_s, seconds):
     assert abs(plant.state_derivative(plant.state_vector(), [0, 0, 0, 0, rpm])[0]) < 1e-4
 
 
+@pytest.mark.slow
 def test_full_rpm_steady_speed_is_1_885_m_s():
     plant = Plant(nps())
     plant.reset(u_m_s=1.8)
@@ -36,6 +38,7 @@ def test_full_rpm_steady_speed_is_1_885_m_s():
     assert plant.snapshot().u_m_s == pytest.approx(0.012 * 1500 * RPM_TO_RAD_S, rel=1e-5)
 
 
+@pytest.mark.slow
 def test_from_rest_at_full_rpm_it_accelerates_smoothly_to_the_steady_speed():
     plant = Plant(nps())
     plant.reset(u_m_s=0.0, rpm=0.0)
@@ -52,6 +55,7 @@ def test_from_rest_at_full_rpm_it_accelerates_smoothly_to_the_steady_speed():
     assert max(abs(s.depth_m) for s in snaps) < 1.0
 
 
+@pytest.mark.slow
 def test_stopping_the_propeller_lets_the_vehicle_coast_down_without_reversing():
     plant = Plant(nps())
     plant.reset(u_m_s=1.5)

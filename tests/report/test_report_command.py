@@ -18,6 +18,7 @@ def test_every_figure_of_the_paper_and_the_extras_is_in_the_table():
     ]
 
 
+@pytest.mark.slow
 def test_two_folders_give_every_png_as_a_real_picture_in_the_out_folder(two_run_report):
     status, printed, out = two_run_report
     assert status == 0
@@ -31,6 +32,7 @@ def test_two_folders_give_every_png_as_a_real_picture_in_the_out_folder(two_run_
     assert f"{len(EXPECTED_PNGS)} plots in {out}; index {out / 'report.md'}" in printed
 
 
+@pytest.mark.slow
 def test_the_index_lists_every_png_and_both_runs(two_run_report):
     text = (two_run_report[2] / "report.md").read_text()
     for name in EXPECTED_PNGS:
@@ -39,6 +41,7 @@ def test_the_index_lists_every_png_and_both_runs(two_run_report):
     assert "1.50 kn toward 020°" in text
 
 
+@pytest.mark.slow
 def test_one_folder_without_out_writes_every_png_into_its_plots_folder(run_copy, capsys):
     assert main(["report", str(run_copy)]) == 0
     out = run_copy / "plots"
@@ -103,6 +106,7 @@ def test_importing_the_report_code_does_not_import_matplotlib():
     assert out.stdout.strip() == "False"
 
 
+@pytest.mark.slow
 def test_a_run_that_stopped_before_the_last_waypoint_still_gets_every_plot(tmp_path, capsys):
     from report_helpers import write_synthetic_run
 

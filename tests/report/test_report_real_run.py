@@ -1,10 +1,13 @@
 """One real in-process run of the paper scenario through the run folder writer and the report."""
+import pytest
 from hil_sim.report import write_report
 from hil_sim.report_figures import FIGURES
 from hil_sim.run_folder import write_run_folder
 from hil_sim.run_inproc import AutopilotSetup, run_inproc
 from hil_sim.scenario import load_scenario
 from report_helpers import PNG_SIGNATURE
+
+pytestmark = pytest.mark.slow
 
 
 def test_a_real_run_folder_gives_every_png_and_an_index_with_its_scores(tmp_path):
