@@ -30,7 +30,7 @@ from autopilot.current_observer import (CurrentObserverParams, CurrentObserverSt
                                         current_observer_step, initial_current_observer_state,
                                         make_current_observer_params)
 from autopilot.fixed_point import Q16_16
-from autopilot.gains import Gains, load_gains
+from autopilot.gains import Gains, check_command_limits, load_gains
 from autopilot.guidance import (MODE_NAMES, GuidanceParams, GuidanceState, guidance_step, initial_guidance_state,
                                 make_guidance_params)
 from autopilot.mission import Mission
@@ -131,6 +131,7 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
         raise TypeError(f"params must be a ParamSet, got {type(params).__name__}")
     if not isinstance(gains, Gains):
         gains = load_gains(gains)
+    check_command_limits(params, gains)   # a limit above the wire's full scale: refused (GainsError)
     ar = get_arith(arith)
     p = params
     period_ms = p["FRAME_PERIOD_MS"]

@@ -6,6 +6,9 @@ Schema (the design tool `hil_sim.design` writes the same):
     [heading]  x = [psi_err_rad, v_m_s, r_rad_s]:               h[3], k[3], hb_inv, eta, boundary_layer, poles?
     [pitch]    x = [theta_i_rad_s, theta_err_rad, w_m_s, q_rad_s]: h[4], k[4], hb_inv, eta, boundary_layer, poles?
 
+    [limits]   rudder_max_deg, stern_max_deg, rpm_max (> 0; optional): the actuator full scales the design is for
+    [params]   NAME = value (optional): parameter values for this vehicle, applied over the table's defaults
+
 delta = -k.x - hb_inv * eta * f(sigma / boundary_layer), sigma = h.x; hb_inv = (h^T b)^-1.
 An unknown or missing key, a wrong type or length, a non-finite number, hb_inv = 0, eta < 0 or
 boundary_layer <= 0 is a GainsError naming the file and the key. Files in autopilot/gains/ are found by
@@ -50,11 +53,40 @@ class SmcGains:
 
 
 @dataclass(frozen=True)
+class ActuatorLimits:
+    """The vehicle's actuator limits = the HIL link's full scales (degrees and rpm, as in the file)."""
+
+    rudder_max_deg: float
+    stern_max_deg: float
+    rpm_max: float
+
+
+# parameter -> (ActuatorLimits field, what it limits): a command limit may not exceed the full scale
+LIMITED_PARAMS = {"SMC_RUD_MAX_DEG": ("rudder_max_deg", "rudder"), "SMC_STN_MAX_DEG": ("stern_max_deg", "stern plane"),
+                  "SPD_RPM_MAX": ("rpm_max", "propeller")}
+
+
+@dataclass(frozen=True)
 class Gains:
     origin: str  # the file it came from
     meta: GainsMeta
     heading: SmcGains
     pitch: SmcGains
+    limits: ActuatorLimits | None = None
+    params: tuple = ()   # ((NAME, value), ...) from [params]
+
+
+def check_command_limits(params, gains: Gains) -> None:
+    """GainsError if a command-limit parameter exceeds the full scale in the gains file's [limits]: the wire
+    would clip what the laws believe they command, and their saturation flags would be wrong."""
+    if gains.limits is None:
+        return
+    for name, (field, what) in LIMITED_PARAMS.items():
+        full = getattr(gains.limits, field)
+        value = params[name]
+        if value > full + 1e-9:
+            raise GainsError(f"parameter {name} = {value:g} is above the {what}'s full scale {full:g} "
+                             f"({gains.origin} [limits], vehicle {gains.meta.vehicle}): lower it to {full:g} or less")
 
 
 def available_gains() -> list[str]:
@@ -85,13 +117,41 @@ def parse_gains(text: str, origin: str = "<text>") -> Gains:
         doc = tomllib.loads(text)
     except ValueError as exc:   # TOMLDecodeError, or an integer of more than 4300 digits
         raise GainsError(f"gains {origin}: not valid TOML: {exc}") from None
-    _check_keys(origin, "", doc, required=("meta", "heading", "pitch"), optional=())
+    _check_keys(origin, "", doc, required=("meta", "heading", "pitch"), optional=("limits", "params"))
     return Gains(
         origin=origin,
         meta=_parse_meta(origin, doc["meta"]),
         heading=_parse_plane(origin, "heading", doc["heading"]),
         pitch=_parse_plane(origin, "pitch", doc["pitch"]),
+        limits=_parse_limits(origin, doc["limits"]) if "limits" in doc else None,
+        params=_parse_params(origin, doc["params"]) if "params" in doc else (),
     )
+
+
+def _parse_limits(origin: str, table) -> ActuatorLimits:
+    keys = ("rudder_max_deg", "stern_max_deg", "rpm_max")
+    _check_keys(origin, "limits.", table, required=keys, optional=())
+    values = {}
+    for key in keys:
+        v = _number(origin, f"limits.{key}", table[key])
+        if not v > 0.0:
+            raise GainsError(f"gains {origin}: 'limits.{key}' must be > 0, got {v}")
+        values[key] = v
+    return ActuatorLimits(**values)
+
+
+def _parse_params(origin: str, table) -> tuple:
+    from autopilot.params import ParamError, check_value
+
+    if not isinstance(table, dict):
+        raise GainsError(f"gains {origin}: 'params' must be a table")
+    out = []
+    for name, value in table.items():
+        try:
+            out.append((name, check_value(name, value)))
+        except ParamError as exc:
+            raise GainsError(f"gains {origin}: [params] {exc}") from None
+    return tuple(out)
 
 
 def _check_keys(origin: str, prefix: str, table, required, optional) -> None:

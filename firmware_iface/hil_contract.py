@@ -44,6 +44,13 @@ class ActuatorScaling:
                 raise ValueError(f"ActuatorScaling.{name} must be a finite positive number, got {value!r}")
 
 
+def scaling_from_limits(rudder_max_deg: float, stern_max_deg: float, rpm_max: float) -> ActuatorScaling:
+    """The link's full scales for a vehicle's actuator limits (a vehicle file's [actuators], a gains file's
+    [limits]): one configuration, so both processes scale the wire by the same numbers."""
+    return ActuatorScaling(rudder_max_rad=math.radians(rudder_max_deg), stern_plane_max_rad=math.radians(stern_max_deg),
+                           propeller_max_rpm=float(rpm_max))
+
+
 @dataclass(frozen=True, slots=True)
 class Home:
     """Origin of the local NED frame: geodetic latitude/longitude (degrees) and altitude (m AMSL)."""

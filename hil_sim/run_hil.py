@@ -72,15 +72,17 @@ def _scenario_args(scenario: Scenario, scenario_ref: str) -> list[str]:
     except ScenarioError as exc:
         raise ValueError(f"the simulator cannot load scenario {scenario_ref!r}: {exc}") from exc
     args = ["--scenario", scenario_ref]
+    if named.vehicle != scenario.vehicle:
+        args += ["--vehicle", scenario.vehicle]
     if named.current_speed_m_s != scenario.current_speed_m_s:
         args += ["--current-kn", repr(scenario.current_speed_m_s / KNOT_M_S)]
     if named.current_toward_rad != scenario.current_toward_rad:
         args += ["--current-toward-deg", repr(math.degrees(scenario.current_toward_rad))]
     same = dataclasses.replace(named, time_limit_s=scenario.time_limit_s, current_speed_m_s=scenario.current_speed_m_s,
-                               current_toward_rad=scenario.current_toward_rad)
+                               current_toward_rad=scenario.current_toward_rad, vehicle=scenario.vehicle)
     if same != scenario:
         raise ValueError(f"scenario {scenario.name!r} differs from what {scenario_ref!r} loads in more than its "
-                         "time limit and current: pass scenario_ref, the name or .toml path the simulator should load")
+                         "time limit, current and vehicle: pass scenario_ref, the name or .toml path the simulator should load")
     return args
 
 

@@ -37,9 +37,16 @@ class AutopilotSetup:
     noise: SensorNoise | None = None
 
     def params(self, scenario: Scenario) -> ParamSet:
-        params = ParamSet.default().with_value("SPD_CRUISE_M_S", scenario.speed_command_m_s)
+        """Defaults, then the gains file's [params], the scenario's speed, the overrides; GainsError (a
+        ValueError) for a command limit above the gains file's [limits]."""
+        from autopilot.gains import check_command_limits, load_gains
+
+        gains = load_gains(self.gains)
+        params = ParamSet.default().with_values(dict(gains.params))
+        params = params.with_value("SPD_CRUISE_M_S", scenario.speed_command_m_s)
         for name, value in self.param_overrides:
             params = params.with_value(name, value)
+        check_command_limits(params, gains)
         return params
 
 

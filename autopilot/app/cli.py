@@ -115,7 +115,7 @@ def load_setup(args):
     """(FrameConfig, home GeoOrigin of the mission file) for the command line; UsageError naming the bad
     option, file or line."""
     from autopilot.frame import build_frame_config
-    from autopilot.gains import GainsError
+    from autopilot.gains import GainsError, load_gains
     from autopilot.mission import MissionError
     from autopilot.mission_file import parse_qgc_wpl
     from autopilot.params import ParamError, ParamSet
@@ -125,7 +125,10 @@ def load_setup(args):
         text = args.mission.read_text()
     except OSError as exc:
         raise UsageError(f"--mission {args.mission}: {exc.strerror or exc}") from exc
-    params = ParamSet.default()
+    try:   # the gains file's [params] (the vehicle's limits and propeller) come first; the files and options win
+        params = ParamSet.default().with_values(dict(load_gains(args.gains).params))
+    except (GainsError, ParamError) as exc:
+        raise UsageError(str(exc)) from exc
     params_file = getattr(args, "params", None)
     if params_file is not None:
         try:
@@ -175,6 +178,17 @@ def _link_guards(extra: dict, link, hil_signing, gcs_allow, gcs_signing) -> None
         extra["gcs_sysids"] = gcs_allow.stats()
     if gcs_signing is not None:
         extra["gcs_signing"] = gcs_signing.stats()
+
+
+def _link_scaling(cfg):
+    """The HIL link's full scales: the gains file's [limits] (the vehicle's, docs/vehicle-file.md), else the
+    contract's defaults (a gains file without [limits])."""
+    from firmware_iface.hil_contract import DEFAULT_SCALING, scaling_from_limits
+
+    lim = cfg.gains.limits
+    if lim is None:
+        return DEFAULT_SCALING
+    return scaling_from_limits(lim.rudder_max_deg, lim.stern_max_deg, lim.rpm_max)
 
 
 def _write_ready_file(path: Path, link) -> None:
@@ -281,7 +295,8 @@ def _serve(args, cfg, home, link, gcs_link, stop) -> int:
             gcs, gcs_allow, gcs_signing = _gcs_bridge(args, cfg, home, gcs_link, gcs_tlog)
         if args.lockstep:
             from autopilot.app.hil_lockstep import LockstepEdge
-            edge = LockstepEdge(endpoint, cfg, now_ns=time.monotonic_ns, perf_ns=time.perf_counter_ns, gcs=gcs)
+            edge = LockstepEdge(endpoint, cfg, now_ns=time.monotonic_ns, perf_ns=time.perf_counter_ns, gcs=gcs,
+                                scaling=_link_scaling(cfg))
         else:
             from firmware_iface.platform.clocks import WallClock
             from autopilot.app.hil_realtime import RealtimeEdge
@@ -291,7 +306,7 @@ def _serve(args, cfg, home, link, gcs_link, stop) -> int:
                 rt_record = apply_realtime()
                 extra["realtime_settings"] = rt_record.as_dict()
                 gc_guard = GcGuard()
-            edge = RealtimeEdge(endpoint, cfg, wall=WallClock(), gc_guard=gc_guard, gcs=gcs)
+            edge = RealtimeEdge(endpoint, cfg, wall=WallClock(), gc_guard=gc_guard, gcs=gcs, scaling=_link_scaling(cfg))
             if gc_guard is not None:
                 gc_guard.freeze()
         if args.ready_file is not None:

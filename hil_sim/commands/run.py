@@ -14,7 +14,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--link", choices=LINKS, default="inproc",
                         help="inproc: one process; udp / pty: two processes over MAVLink (default inproc)")
     parser.add_argument("--out", type=Path, help="run folder (default runs/SCENARIO-LINK)")
-    parser.add_argument("--gains", default="nps_auv_u1p5", help="gains file name or path (default nps_auv_u1p5)")
+    parser.add_argument("--vehicle", metavar="NAME",
+                        help="fly this vehicle (name in hil_sim/vehicles or .toml path) instead of the scenario's; "
+                             "the default gains become the shipped design for it (docs/vehicle-file.md)")
+    parser.add_argument("--gains", default=None,
+                        help="gains file name or path (default: the shipped design for the vehicle, nps_auv_u1p5 for "
+                             "the NPS AUV)")
     parser.add_argument("--arith", choices=("float", "fixed"), default="float", help="autopilot arithmetic")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="override an autopilot parameter (repeatable)")
@@ -71,13 +76,49 @@ def check_run_inputs(scenario, gains: str, out: Path) -> None:
     except MissionError as exc:
         raise CommandLineError(f"mission file {path}: {exc}") from None
     try:
-        load_gains(gains)
+        loaded = load_gains(gains)
     except GainsError as exc:
         raise CommandLineError(str(exc)) from None
+    check_limits_agree(scenario.vehicle, loaded)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise CommandLineError(f"--out {out}: cannot create the run folder ({exc.strerror})") from None
+
+
+def default_gains_for(vehicle_ref: str) -> str:
+    """The shipped gains file designed for this vehicle (autopilot/gains/<vehicle>_u*.toml, meta.vehicle)."""
+    from autopilot.gains import available_gains, load_gains
+    from hil_sim.vehicle import VehicleFileError, load_vehicle
+
+    try:
+        name = load_vehicle(vehicle_ref).name
+    except VehicleFileError as exc:
+        raise CommandLineError(f"--vehicle {vehicle_ref}: {exc}") from None
+    shipped = [g for g in available_gains() if g.startswith(name + "_u") and load_gains(g).meta.vehicle == name]
+    if not shipped:
+        raise CommandLineError(f"--vehicle {vehicle_ref}: no shipped gains for {name!r}: design them with "
+                               f"`auv-hil design --vehicle {vehicle_ref} --out FILE` and pass --gains FILE")
+    return sorted(shipped)[0]
+
+
+def check_limits_agree(vehicle_ref: str, gains) -> None:
+    """One source of actuator limits: the gains file's [limits] must be the vehicle file's (they set the
+    autopilot's and the simulator's full scales of the HIL link); CommandLineError naming both otherwise."""
+    import math
+
+    from hil_sim.vehicle import load_vehicle
+
+    if gains.limits is None:
+        return
+    v = load_vehicle(vehicle_ref)
+    pairs = (("rudder", gains.limits.rudder_max_deg, math.degrees(v.rudder_max_rad), "deg"),
+             ("stern plane", gains.limits.stern_max_deg, math.degrees(v.stern_max_rad), "deg"),
+             ("propeller", gains.limits.rpm_max, v.rpm_max, "rpm"))
+    for what, g, veh, unit in pairs:
+        if abs(g - veh) > 1e-6 * max(1.0, abs(veh)):
+            raise CommandLineError(f"gains {gains.origin}: {what} full scale {g:g} {unit} differs from vehicle "
+                                   f"{v.name}'s {veh:g} {unit} ({v.source_path}): fly the gains designed for it")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -118,13 +159,18 @@ def run(args: argparse.Namespace) -> int:
         raise CommandLineError(f"--duration-s {args.duration_s}: must be a positive number of seconds")
     try:
         scenario = load_scenario(args.scenario)
+        if args.vehicle is not None:
+            scenario = dataclasses.replace(scenario, vehicle=args.vehicle)
+        if args.gains is None:
+            args.gains = default_gains_for(scenario.vehicle)
         if args.duration_s is not None:
             scenario = dataclasses.replace(scenario, time_limit_s=args.duration_s)
         setup = AutopilotSetup(gains=args.gains, arith=args.arith, param_overrides=parse_param_overrides(args.param))
         setup.params(scenario)
-    except (ScenarioError, ParamError) as exc:
+    except (ScenarioError, ParamError, GainsError) as exc:
         raise CommandLineError(str(exc)) from exc
-    out = args.out or Path("runs") / f"{scenario.name}-{args.link}"
+    out = args.out or Path("runs") / (f"{scenario.name}-{args.link}" if args.vehicle is None
+                                      else f"{scenario.name}-{scenario.vehicle}-{args.link}")
     check_run_inputs(scenario, args.gains, out)
     try:
         if args.link == "inproc":

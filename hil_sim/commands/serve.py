@@ -48,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     mode.add_argument("--realtime", dest="lockstep", action="store_false",
                       help="step at 100 Hz of wall time, stream state at --state-rate-hz")
     p.add_argument("--scenario", default="paper", help="scenario name (paper, paper-current) or .toml path")
+    p.add_argument("--vehicle", metavar="NAME", help="fly this vehicle file instead of the scenario's (name or .toml)")
     p.add_argument("--current-kn", type=float, metavar="KN", help="override the scenario's current speed (knots)")
     p.add_argument("--current-toward-deg", type=float, metavar="DEG",
                    help="override the direction the current flows toward (degrees from north)")
@@ -99,6 +100,9 @@ def build_config(args):
         scenario = load_scenario(args.scenario)
     except ScenarioError as exc:
         raise CommandLineError(str(exc)) from exc
+    if args.vehicle is not None:
+        scenario = dataclasses.replace(scenario, vehicle=args.vehicle)
+    scaling = vehicle_scaling(scenario.vehicle)
     if _finite("--current-kn", args.current_kn) is not None:
         if args.current_kn < 0:
             raise CommandLineError(f"--current-kn {args.current_kn}: must not be negative")
@@ -124,9 +128,21 @@ def build_config(args):
             lockstep_timeout_us=int(round(args.lockstep_timeout_s * 1e6)),
             command_hold_us=int(round(args.command_hold_ms * 1000)),
             stop_on_complete=args.stop_on_complete, mute_at_s=_finite("--mute-at-s", args.mute_at_s),
-            mute_for_s=_finite("--mute-for-s", args.mute_for_s), session=args.session)
+            mute_for_s=_finite("--mute-for-s", args.mute_for_s), session=args.session, scaling=scaling)
     except ValueError as exc:
         raise CommandLineError(str(exc)) from exc
+
+
+def vehicle_scaling(vehicle_ref: str):
+    """The HIL link's full scales from the vehicle file's actuator limits; CommandLineError for a bad file."""
+    from firmware_iface.hil_contract import scaling_from_limits
+    from hil_sim.vehicle import VehicleFileError, load_vehicle
+
+    try:
+        v = load_vehicle(vehicle_ref)
+    except VehicleFileError as exc:
+        raise CommandLineError(f"vehicle {vehicle_ref!r}: {exc}") from None
+    return scaling_from_limits(math.degrees(v.rudder_max_rad), math.degrees(v.stern_max_rad), v.rpm_max)
 
 
 def check_serial_budget(url: str, config) -> str | None:

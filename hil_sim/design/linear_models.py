@@ -6,12 +6,31 @@ full mass matrix (rigid body + added mass), at the propeller's self-propulsion p
 propeller-loading terms vanish: epsilon = 0). Cross-flow drag has no linear part and does not appear.
 Read with the corrections of the paper notes (A23 has no stray r; moment control terms scale with L^3;
 A32 of Eq. 13 is the restoring moment; the rigid-body Coriolis terms use the physical signs).
+
+Quadratic |.| terms (Yv|v|, Nr|r|, Zw|w|, Mq|q|, ...) have no slope at the trim. With `amplitudes` given, each
+is replaced by its describing-function gain for a sinusoid of that amplitude, c x|x| ~ (8 / (3 pi)) c X x, so a
+vehicle whose damping is mostly quadratic (REMUS 100) is designed on the damping it has in motion. Without
+`amplitudes` (or with every |.| coefficient 0, as the NPS AUV) the models are the plain linearisation.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+
+
+DESCRIBING_FUNCTION_GAIN = 8.0 / (3.0 * math.pi)
+
+
+@dataclass(frozen=True)
+class QuadAmplitudes:
+    """Motion amplitudes at which the quadratic terms are linearised (SI)."""
+
+    v_m_s: float
+    r_rad_s: float
+    w_m_s: float
+    q_rad_s: float
 
 
 @dataclass(frozen=True)
@@ -31,9 +50,27 @@ def _scales(vehicle):
     return tuple(half_rho * length**n for n in (2, 3, 4, 5))
 
 
-def steering_model(vehicle, u0_m_s: float) -> LinearModel:
+def _equivalent(c, amplitudes, length_m: float, u0: float) -> dict:
+    """The linear coefficients with the quadratic terms' describing-function gains added (see the docstring)."""
+    if amplitudes is None:
+        return c
+    k = DESCRIBING_FUNCTION_GAIN / u0
+    a = amplitudes
+    out = dict(c)
+    out["Yv"] = c["Yv"] + k * c["Yv|v|"] * a.v_m_s
+    out["Nv"] = c["Nv"] + k * c["Nv|v|"] * a.v_m_s
+    out["Yr"] = c["Yr"] + k * c["Yr|r|"] * a.r_rad_s * length_m
+    out["Nr"] = c["Nr"] + k * c["Nr|r|"] * a.r_rad_s * length_m
+    out["Zw"] = c["Zw"] + k * c["Zw|w|"] * a.w_m_s
+    out["Muw"] = c["Muw"] + k * c["Mw|w|"] * a.w_m_s
+    out["Zq"] = c["Zq"] + k * c["Zq|q|"] * a.q_rad_s * length_m
+    out["Muq"] = c["Muq"] + k * c["Mq|q|"] * a.q_rad_s * length_m
+    return out
+
+
+def steering_model(vehicle, u0_m_s: float, amplitudes: QuadAmplitudes | None = None) -> LinearModel:
     """Eq. (7): psi_dot = r; M_s [v_dot, r_dot] = F [v, r] + B delta_r (all linear terms at u0)."""
-    c = vehicle.coeff
+    c = _equivalent(vehicle.coeff, amplitudes, vehicle.length_m, u0_m_s)
     r2, r3, r4, _ = _scales(vehicle)
     m = vehicle.mass_kg
     x_g = vehicle.cg_m[0]
@@ -55,9 +92,9 @@ def steering_model(vehicle, u0_m_s: float) -> LinearModel:
     return LinearModel("steering", u0, ("psi_rad", "v_m_s", "r_rad_s"), a, b)
 
 
-def diving_model(vehicle, u0_m_s: float) -> LinearModel:
+def diving_model(vehicle, u0_m_s: float, amplitudes: QuadAmplitudes | None = None) -> LinearModel:
     """Eq. (13): theta_I_dot = theta, theta_dot = q; M_d [w_dot, q_dot] = F [theta, w, q] + B delta_s."""
-    c = vehicle.coeff
+    c = _equivalent(vehicle.coeff, amplitudes, vehicle.length_m, u0_m_s)
     r2, r3, r4, _ = _scales(vehicle)
     m = vehicle.mass_kg
     x_g, _, z_g = vehicle.cg_m
