@@ -85,7 +85,8 @@ def check_command_limits(params, gains: Gains) -> None:
         full = getattr(gains.limits, field)
         value = params[name]
         if value > full + 1e-9:
-            raise GainsError(f"parameter {name} = {value:g} is above the {what}'s full scale {full:g} "
+            unit = "rpm" if field == "rpm_max" else "deg"
+            raise GainsError(f"parameter {name} = {value:g} {unit} is above the {what}'s full scale {full:g} {unit} "
                              f"({gains.origin} [limits], vehicle {gains.meta.vehicle}): lower it to {full:g} or less")
 
 
