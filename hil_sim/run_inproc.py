@@ -71,8 +71,9 @@ class RunRecord:
     link_stats: dict
 
 
-def build_plant(scenario: Scenario):
-    vehicle = load_vehicle(scenario.vehicle)
+def build_plant(scenario: Scenario, vehicle=None):
+    """(vehicle, plant at the scenario's start); `vehicle` (a Vehicle) replaces the scenario's file when given."""
+    vehicle = load_vehicle(scenario.vehicle) if vehicle is None else vehicle
     current = OceanCurrent(speed_m_s=scenario.current_speed_m_s, toward_rad=scenario.current_toward_rad,
                            vertical_m_s=scenario.current_vertical_m_s)
     plant = Plant(vehicle, current=current, dt_s=PLANT_DT_S)
@@ -85,10 +86,11 @@ def load_mission(scenario: Scenario):
     return parse_qgc_wpl(scenario.mission_path.read_text())
 
 
-def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> RunRecord:
-    """Fly the scenario closed-loop in this process; stops when the mission completes or at the time limit."""
+def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup(), *, vehicle=None) -> RunRecord:
+    """Fly the scenario closed-loop in this process; stops when the mission completes or at the time limit.
+    `vehicle`: a Vehicle to fly instead of the scenario's file (a model-error case: scaled coefficients)."""
     wall_start = time.perf_counter()
-    vehicle, plant = build_plant(scenario)
+    vehicle, plant = build_plant(scenario, vehicle)
     mission_file = load_mission(scenario)
     params = setup.params(scenario)
     cfg = build_frame_config(mission_file.mission, params, setup.gains, arith=setup.arith)
