@@ -94,7 +94,7 @@ def default_gains_for(vehicle_ref: str) -> str:
     try:
         name = load_vehicle(vehicle_ref).name
     except VehicleFileError as exc:
-        raise CommandLineError(f"--vehicle {vehicle_ref}: {exc}") from None
+        raise CommandLineError(f"vehicle {vehicle_ref!r}: {exc}") from None
     shipped = [g for g in available_gains() if g.startswith(name + "_u") and load_gains(g).meta.vehicle == name]
     if not shipped:
         raise CommandLineError(f"--vehicle {vehicle_ref}: no shipped gains for {name!r}: design them with "
