@@ -17,6 +17,10 @@ DEFAULT_PITCH_POLES = (0.0, -0.25, -0.35, -0.45)
 # Switching gains eta (units of sigma per second): the paper's values.
 DEFAULT_HEADING_ETA = 0.48
 DEFAULT_PITCH_ETA = 0.15
+# ... raised, where needed, so that the switching term alone, (h^T b)^-1 eta, can command this fraction of the
+# fin's limit: a vehicle with small (h^T b)^-1 (REMUS 100: 0.47) would otherwise reach its surface with a
+# few degrees of plane (4 deg at the paper's 0.15) and not hold a steep path angle. Not binding on the NPS AUV.
+SWITCH_AUTHORITY = 0.5
 DEFAULT_FRAME_PERIOD_S = 0.5
 DEFAULT_DISCRETE_POLE = 0.5
 # Sensor noise the boundary layer is chosen against (1 sigma, SI): heading 1 deg and pitch 0.2 deg RMS (Xsens
@@ -65,18 +69,27 @@ def design_autopilot(vehicle, u0_m_s: float, heading_poles=DEFAULT_HEADING_POLES
                      pitch_discrete_pole: float = DEFAULT_DISCRETE_POLE, noise=None) -> DesignResult:
     """Linearise at u0 (quadratic terms at `amplitudes`, if given) and design both sliding-mode laws.
 
-    Each boundary layer is the wider of the sampled-loop layer (discrete pole) and NOISE_MULTIPLE x the sensor
+    Each eta is at least what gives the switching term SWITCH_AUTHORITY of the fin's limit. Each boundary layer
+    is the wider of the sampled-loop layer (discrete pole) and NOISE_MULTIPLE x the sensor
     noise on sigma (`noise`, default DEFAULT_NOISE)."""
     noise = DEFAULT_NOISE if noise is None else noise
     steering = steering_model(vehicle, u0_m_s, amplitudes)
     diving = diving_model(vehicle, u0_m_s, amplitudes)
-    heading = design_sliding_mode(steering, resolve_poles(steering, heading_poles), heading_eta, frame_period_s,
-                                  heading_discrete_pole)
-    pitch = design_sliding_mode(diving, resolve_poles(diving, pitch_poles), pitch_eta, frame_period_s,
-                                pitch_discrete_pole)
+    heading = _with_authority(steering, resolve_poles(steering, heading_poles), heading_eta, frame_period_s,
+                              heading_discrete_pole, vehicle.rudder_max_rad)
+    pitch = _with_authority(diving, resolve_poles(diving, pitch_poles), pitch_eta, frame_period_s,
+                            pitch_discrete_pole, vehicle.stern_max_rad)
     heading = _noise_floor(heading, (noise["heading_rad"], noise["velocity_m_s"], noise["rate_rad_s"]), frame_period_s)
     pitch = _noise_floor(pitch, (0.0, noise["pitch_rad"], noise["velocity_m_s"], noise["rate_rad_s"]), frame_period_s)
     return DesignResult(u0_m_s, steering, diving, heading, pitch, amplitudes, tuple(heading_poles), tuple(pitch_poles))
+
+
+def _with_authority(model, poles, eta, frame_period_s, discrete_pole, limit_rad) -> SlidingModeDesign:
+    design = design_sliding_mode(model, poles, eta, frame_period_s, discrete_pole)
+    needed = SWITCH_AUTHORITY * limit_rad / abs(design.hb_inv)
+    if eta >= needed:
+        return design
+    return design_sliding_mode(model, poles, needed, frame_period_s, discrete_pole)
 
 
 def sigma_noise(design: SlidingModeDesign, state_sigmas) -> float:
