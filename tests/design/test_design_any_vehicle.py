@@ -94,3 +94,25 @@ def test_remus_design_with_nps_poles_has_poor_margins_and_the_shipped_one_good(r
     shipped = design_autopilot(remus, 1.5, **REMUS_ARGS)
     good = loop_margins(shipped.steering.a, shipped.steering.b, linear_gain(shipped.heading), 0.5, 0.1, 0)
     assert m.phase_margin_deg < 15.0 < 40.0 < good.phase_margin_deg
+
+
+def test_switching_authority_raises_eta_only_where_the_switching_term_is_weak(remus):
+    from hil_sim.design.procedure import SWITCH_AUTHORITY
+
+    nps = design_autopilot(load_vehicle("nps_auv"), 1.5)
+    assert (nps.heading.eta, nps.pitch.eta) == (0.48, 0.15)
+    d = design_autopilot(remus, 1.5, **REMUS_ARGS)
+    assert d.heading.eta == 0.48                      # 0.45 x 0.48 rad already > half of 15 deg
+    assert abs(d.pitch.hb_inv) * d.pitch.eta == pytest.approx(SWITCH_AUTHORITY * remus.stern_max_rad)
+    assert d.pitch.boundary_layer == pytest.approx(2 * 0.5 * d.pitch.eta)   # phi = eta T / (1 - z): gain unchanged
+
+
+def test_vehicle_check_reports_the_remus_turn_and_unstable_linear_yaw(remus):
+    from hil_sim.commands.vehicle import check
+
+    r = check(remus, 1.5)
+    assert r["steady"]["rpm"] == pytest.approx(1457.6, abs=0.1)
+    full = r["turns"][1]
+    assert 8.0 < full["tactical_diameter_m"] < 16.0 and abs(full["steady_turn_rate_deg_s"]) > 10.0
+    assert max(e[0] for e in r["linear_open_loop_eigenvalues"]["steering"]) > 0.5
+    assert r["pitch_step"]["pitch_deg"] < -10.0        # positive stern pitches nose down
