@@ -1,18 +1,21 @@
 """`auv-hil vehicle check FILE`: validate a vehicle file and print what the plant does with it.
 
     auv-hil vehicle check remus100 [--speed 1.5] [--json]
+    auv-hil vehicle sweep remus100 --fraction 0.2 [--scenario paper-current] [--gains NAME] [--out DIR] [--json]
 
 Checks, in order: the file loads (every key, type and range; the mass matrix is positive definite); the steady
 speed the propeller model gives at the rpm for --speed, and what the plant reaches open loop in 120 s; turning
 circles at half and full rudder (vertical plane open loop, as `auv-sim maneuver turn`); the pitch response to a
 stern-plane step of half its limit (the first 10 s); and the open-loop eigenvalues of the design's linear
 steering and diving models at --speed. Exit 0 when the file is valid, 2 with the one-line error otherwise.
+`sweep` flies the model-error cases of hil_sim.design.model_error in process and prints one row per case.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -26,6 +29,37 @@ def configure(parser: argparse.ArgumentParser) -> None:
     p.add_argument("vehicle", help="vehicle name in hil_sim/vehicles or a .toml path")
     p.add_argument("--speed", type=float, default=1.5, metavar="M_S", help="speed to check at (default 1.5)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p = sub.add_parser("sweep", help="fly the +-fraction model-error cases of the vehicle with its gains")
+    p.add_argument("vehicle", help="vehicle name in hil_sim/vehicles or a .toml path")
+    p.add_argument("--fraction", type=float, default=0.2, help="scale error, 0 < f < 1 (default 0.2)")
+    p.add_argument("--scenario", default="paper-current", help="scenario (default paper-current)")
+    p.add_argument("--gains", help="gains file (default: the shipped design for the vehicle)")
+    p.add_argument("--out", type=Path, default=Path("runs/model-error"), help="run folders (default runs/model-error)")
+    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+
+
+def sweep(args) -> int:
+    from hil_sim.commands.run import default_gains_for
+    from hil_sim.design.model_error import model_error_sweep
+    from hil_sim.scenario import ScenarioError, load_scenario
+
+    if not (math.isfinite(args.fraction) and 0.0 < args.fraction < 1.0):
+        raise CommandLineError(f"--fraction {args.fraction}: must be in (0, 1)")
+    try:
+        load_scenario(args.scenario)
+    except ScenarioError as exc:
+        raise CommandLineError(str(exc)) from None
+    gains = args.gains or default_gains_for(args.vehicle)
+    rows = model_error_sweep(args.vehicle, gains, args.scenario, args.fraction, args.out)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        for r in rows:
+            print(f"{r['case']:45s} all reached {r['all_reached']!s:5s}  worst settled RMS {r['worst_settled_rms_m']:.3f} m  "
+                  f"reversals/min rudder {r['rudder_reversals_per_min']:.1f} stern {r['stern_reversals_per_min']:.1f}")
+        print(f"{sum(r['all_reached'] for r in rows)}/{len(rows)} captured every waypoint; worst settled RMS "
+              f"{max(r['worst_settled_rms_m'] for r in rows):.3f} m")
+    return 0 if all(r["all_reached"] for r in rows) else 1
 
 
 def pitch_step(vehicle, speed_m_s: float, stern_rad: float, duration_s: float = 10.0) -> dict:
@@ -87,6 +121,8 @@ def run(args: argparse.Namespace) -> int:
         vehicle = load_vehicle(args.vehicle)
     except VehicleFileError as exc:
         raise CommandLineError(str(exc)) from None
+    if args.action == "sweep":
+        return sweep(args)
     if not (math.isfinite(args.speed) and args.speed > 0):
         raise CommandLineError(f"--speed {args.speed}: must be a positive number of m/s")
     try:

@@ -10,6 +10,7 @@ both at once; the added-mass ('dot') terms are untouched. Scored from the plant'
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 from types import MappingProxyType
 
 from hil_sim.design.robustness import DIVING_DERIVATIVES, STEERING_DERIVATIVES
@@ -48,6 +49,8 @@ def fly(vehicle_name: str, gains: str, scenario_name: str, vehicle, out_dir) -> 
 
 
 def model_error_sweep(vehicle_name: str, gains: str, scenario_name: str, fraction: float, out_root) -> list[dict]:
+    """One row per case of `cases(fraction)`: captured, worst settled RMS (m), reversals per minute."""
+    out_root = Path(out_root)
     base = load_vehicle(vehicle_name)
     rows = []
     for i, (label, d, c, names) in enumerate(cases(fraction)):
