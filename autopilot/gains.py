@@ -12,7 +12,8 @@ Schema (the design tool `hil_sim.design` writes the same):
 delta = -k.x - hb_inv * eta * f(sigma / boundary_layer), sigma = h.x; hb_inv = (h^T b)^-1.
 An unknown or missing key, a wrong type or length, a non-finite number, hb_inv = 0, eta < 0 or
 boundary_layer <= 0 is a GainsError naming the file and the key. Files in autopilot/gains/ are found by
-name (`load_gains("paper_bian_wang")`); anything that looks like a path is read as a path.
+name (`load_gains("paper_bian_wang")`), or by a vehicle's name when it has exactly one shipped design
+(`load_gains("remus100")` is remus100_u1p5.toml); anything that looks like a path is read as a path.
 """
 from __future__ import annotations
 
@@ -100,6 +101,10 @@ def load_gains(name_or_path) -> Gains:
     text_arg = str(name_or_path)
     looks_like_path = isinstance(name_or_path, Path) or "/" in text_arg or "\\" in text_arg or text_arg.endswith(".toml")
     path = Path(text_arg) if looks_like_path else GAINS_DIR / f"{text_arg}.toml"
+    if not path.is_file() and not looks_like_path:
+        designs = sorted(GAINS_DIR.glob(f"{text_arg}_u*.toml"))   # a vehicle's name: its one shipped design
+        if len(designs) == 1:
+            path = designs[0]
     if not path.is_file():
         known = ", ".join(available_gains()) or "none"
         raise GainsError(f"gains {text_arg!r}: no such file {path} (shipped gains: {known})")

@@ -144,6 +144,9 @@ def run(args: argparse.Namespace) -> int:
         for delay in (0, 1):
             m = r[f"margins_delay{delay}"]
             label = "no delay      " if delay == 0 else "+1 frame delay"
+            if not m["stable"]:
+                print(f"  {name:7s} {label}: UNSTABLE (spectral radius {m['spectral_radius']})")
+                continue
             print(f"  {name:7s} {label}: gain margin x{m['gain_margin_low']} .. x{m['gain_margin_high']}  "
                   f"phase margin {m['phase_margin_deg']} deg  tolerates +-{100 * r[f'model_error_tolerance_delay{delay}']:.0f} % "
                   f"on {', '.join(_derivatives(name))}")

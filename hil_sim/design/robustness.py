@@ -41,9 +41,12 @@ class LoopMargins:
     def as_dict(self) -> dict:
         def db(g):
             return None if g <= 0 or not math.isfinite(g) else round(20 * math.log10(g), 2)
+        def num(x):
+            return round(x, 4) if math.isfinite(x) else None
         return {"delay_frames": self.delay_frames, "spectral_radius": round(self.spectral_radius, 4),
-                "gain_margin_low": round(self.gain_margin_low, 4), "gain_margin_low_db": db(self.gain_margin_low),
-                "gain_margin_high": None if not math.isfinite(self.gain_margin_high) else round(self.gain_margin_high, 4),
+                "stable": self.spectral_radius < 1.0,
+                "gain_margin_low": num(self.gain_margin_low), "gain_margin_low_db": db(self.gain_margin_low),
+                "gain_margin_high": num(self.gain_margin_high),
                 "gain_margin_high_db": db(self.gain_margin_high),
                 "phase_margin_deg": None if not math.isfinite(self.phase_margin_deg) else round(self.phase_margin_deg, 2),
                 "crossover_rad_s": None if self.crossover_rad_s is None else round(self.crossover_rad_s, 4)}

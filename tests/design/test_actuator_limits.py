@@ -53,3 +53,19 @@ def test_mismatched_gains_and_vehicle_are_refused(tmp_path):
                            "remus100", "--gains", "nps_auv_u1p5", "--out", str(tmp_path / "r")],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "differs from vehicle remus100" in proc.stderr
+
+
+def test_a_vehicle_name_selects_its_one_shipped_design():
+    assert load_gains("remus100").origin.endswith("remus100_u1p5.toml")
+    assert load_gains("nps_auv").origin.endswith("nps_auv_u1p5.toml")
+    with pytest.raises(GainsError, match="no such file"):
+        load_gains("no_such_vehicle")
+
+
+def test_a_ground_station_limit_above_full_scale_is_refused_by_the_frame_builder():
+    """PARAM_SET goes through build_frame_config (autopilot/app/gcs_link.py), which refuses with a ValueError."""
+    params = ParamSet.default().with_values({"SMC_RUD_MAX_DEG": 15.0, "SMC_STN_MAX_DEG": 15.0, "SPD_RPM_MAX": 1525.0,
+                                             "SPD_FF_RPM_MPS": 971.8})
+    build_frame_config(reference_mission(), params, "remus100")
+    with pytest.raises(ValueError, match="SMC_STN_MAX_DEG = 16 deg is above the stern plane's full scale 15 deg"):
+        build_frame_config(reference_mission(), params.with_value("SMC_STN_MAX_DEG", 16.0), "remus100")
