@@ -1,6 +1,7 @@
 """Vehicle files: load a TOML vehicle description into a validated, immutable `Vehicle`.
 
-A vehicle file is data (see hil_sim/vehicles/nps_auv.toml). Every key is checked: an unknown or missing
+A vehicle file is data (hil_sim/vehicles/nps_auv.toml, remus100.toml; the schema, units, signs and the
+prime-system scaling are documented in docs/vehicle-file.md). Every key is checked: an unknown or missing
 key, a wrong type or a non-finite number raises `VehicleFileError` naming the key and the file; nothing
 defaults silently. The 6x6 mass matrix (rigid body + added mass) and its inverse are built here, once
 per load, so the plant never factorises anything per step.
