@@ -33,15 +33,17 @@ from autopilot.fixed_point import Q16_16
 from autopilot.gains import Gains, load_gains
 from autopilot.guidance import (MODE_NAMES, GuidanceParams, GuidanceState, guidance_step, initial_guidance_state,
                                 make_guidance_params)
+from autopilot.los_guidance import LosParams, LosState, initial_los_state, los_step, make_los_params
 from autopilot.mission import Mission
-from autopilot.params import ParamSet
+from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP_TURN_PASS_BY, ParamSet
 from autopilot.records import ActuatorCommand, NavInput
 from autopilot.smc import (PitchSmcState, SmcParams, initial_pitch_state, make_smc_params, smc_heading_step,
                            smc_pitch_step)
 from autopilot.speed_control import SpeedParams, SpeedState, initial_speed_state, make_speed_params, speed_step
 from autopilot.track_geometry import LegGeometry, hold_leg_geometry, leg_geometry, track_errors
-from autopilot.waypoints import SequencerParams, SequencerState, initial_sequencer_state, make_sequencer_params, \
-    sequencer_step
+from autopilot.arith import asin_approx
+from autopilot.waypoints import SequencerParams, SequencerState, initial_sequencer_state, make_leg_switches, \
+    make_sequencer_params, plan_turns, sequencer_step
 
 _NAV_FIELDS = ("north_m", "east_m", "depth_m", "roll_rad", "pitch_rad", "heading_rad",
                "u_m_s", "v_m_s", "w_m_s", "p_rad_s", "q_rad_s", "r_rad_s")
@@ -72,6 +74,16 @@ class FrameConfig:
     seq: SequencerParams
     u_cruise_m_s: object
     cur: CurrentObserverParams
+    # guidance for any mission (build_guidance_extras): heading law, per-leg speed, turns, end action
+    los: LosParams | None = None
+    leg_u_m_s: tuple = ()
+    leg_inv_u_s_m: tuple = ()
+    turn_plans: tuple = ()
+    loiter_frames: tuple = ()     # per waypoint: frames to circle after capturing it
+    end_action: int = 0
+    loiter_turn_rad: object = None
+    rise_theta_rad: object = None
+    speed_findings: tuple = ()    # speed commands clamped to SPD_MAX_M_S: (leg, asked, flown)
 
 
 @dataclass(frozen=True)
@@ -84,6 +96,7 @@ class FrameState:
     speed: SpeedState
     cur: CurrentObserverState
     sat_events_total: int
+    los: LosState | None = None
 
 
 @dataclass(frozen=True)
@@ -147,6 +160,7 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
             i_limit_rad=rad(p[f"GUID_{plane}_IMAX_DEG"]), dt_s=dt_s, bump_tau_s=p["GUID_BUMP_TAU_S"])
 
     gh, gp = gains.heading, gains.pitch
+    extras = build_guidance_extras(ar, mission, p, dt_s)
     return FrameConfig(
         arith=ar.name, ar=ar, mission=mission, params=params, gains=gains,
         frame_period_us=period_ms * 1000, legs=legs, hold_leg=hold,
@@ -158,10 +172,45 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
                               ti_max_rad_s=p["SMC_P_TI_MAX"]),
         speed=make_speed_params(ar, p["SPD_KP"], p["SPD_KI"], p["SPD_FF_RPM_MPS"], p["SPD_RPM_MAX"],
                                 p["SPD_IMAX_RPM"], dt_s),
-        seq=make_sequencer_params(ar, p["WP_RADIUS_M"], p["WP_CAPTURE"], len(legs)),
-        u_cruise_m_s=ar.num(p["SPD_CRUISE_M_S"]),
+        seq=make_sequencer_params(ar, p["WP_RADIUS_M"], p["WP_CAPTURE"], len(legs), extras.pop("switches")),
+        u_cruise_m_s=ar.num(min(p["SPD_CRUISE_M_S"], p["SPD_MAX_M_S"])),
         cur=make_current_observer_params(ar, p["GUID_CUR_TAU_S"], dt_s, p["SPD_CRUISE_M_S"], p["GUID_CUR_FF"]),
+        **extras,
     )
+
+
+def mission_turn_plans(mission: Mission, params: ParamSet) -> tuple:
+    """TurnPlan of every leg for this mission and parameter set (float; for the bench's scoring and the
+    feasibility checks)."""
+    speeds = tuple(min(u, params["SPD_MAX_M_S"]) for u in mission.leg_speeds_m_s(params["SPD_CRUISE_M_S"]))
+    return plan_turns([wp.as_tuple() for wp in mission.waypoints], speeds,
+                      tuple(wp.accept_radius_m for wp in mission.waypoints), params,
+                      tuple(wp.loiter_s for wp in mission.waypoints))
+
+
+def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float) -> dict:
+    """Config time: the heading law (GUID_LAW), per-leg speeds clamped to SPD_MAX_M_S, the turn plan of every
+    leg (pass-by wheel-over and acceptance radii), loiter times in frames and the end-of-mission action."""
+    los = None
+    if p["GUID_LAW"] != GUID_LAW_PAPER:
+        los = make_los_params(ar, p["GUID_LAW"], p["GUID_LOS_LA_M"], p["GUID_LOS_CHI_DEG"], p["GUID_LOS_KI"],
+                              p["GUID_LOS_IMAX"], dt_s, bool(p["GUID_CUR_FF"]))
+    asked = mission.leg_speeds_m_s(p["SPD_CRUISE_M_S"])
+    top = p["SPD_MAX_M_S"]
+    speeds = tuple(min(u, top) for u in asked)
+    findings = tuple((i, a, f) for i, (a, f) in enumerate(zip(asked, speeds)) if a > f)
+    points = [wp.as_tuple() for wp in mission.waypoints]
+    radii = tuple(wp.accept_radius_m for wp in mission.waypoints)
+    loiter = tuple(wp.loiter_s for wp in mission.waypoints)
+    plans = plan_turns(points, speeds, radii, p, loiter)
+    pass_by = p["WP_TURN_MODE"] == WP_TURN_PASS_BY
+    switches = make_leg_switches(ar, plans) if pass_by or any(r > 0.0 for r in radii) else None
+    inv = tuple(1.0 / u if u >= 0.2 else 0.0 for u in speeds)
+    return dict(los=los, leg_u_m_s=ar.vec(speeds), leg_inv_u_s_m=ar.vec(inv), turn_plans=plans,
+                loiter_frames=tuple(int(math.ceil(t / dt_s)) for t in loiter), end_action=p["MIS_END_ACT"],
+                loiter_turn_rad=ar.num(math.radians(p["GUID_H_LIM_DEG"])),
+                rise_theta_rad=ar.num(math.radians(p["GUID_V_LIM_DEG"])), speed_findings=findings,
+                switches=switches)
 
 
 def legs_within_capture_radius(mission: Mission, params: ParamSet) -> list[tuple[int, float]]:
@@ -189,6 +238,7 @@ def initial_frame_state(cfg: FrameConfig) -> FrameState:
         frame_index=0, seq=initial_sequencer_state(), guid_h=initial_guidance_state(cfg.guid_h),
         guid_v=initial_guidance_state(cfg.guid_v), smc_p=initial_pitch_state(cfg.smc_p),
         speed=initial_speed_state(cfg.speed), cur=initial_current_observer_state(cfg.cur), sat_events_total=0,
+        los=initial_los_state(cfg.los) if cfg.los is not None else None,
     )
 
 
@@ -228,6 +278,9 @@ class GuidanceResult:
     theta_com: object
     cur: CurrentObserverState
     psi_crab: object
+    los: LosState | None = None
+    u_com: object = None            # the leg's speed command (None: cfg.u_cruise_m_s)
+    stop_propeller: bool = False    # end action "surface": propeller stopped, planes set to rise
 
 
 def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> GuidanceResult:
@@ -238,22 +291,88 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> Guidan
 
     leg = _active_leg(cfg, state.seq)
     err = track_errors(leg, north, east, depth)
-    seq, seq_info = sequencer_step(cfg.seq, state.seq, leg, err, north, east, depth)
-    guid_h_state, guid_v_state = state.guid_h, state.guid_v
+    seq, seq_info = sequencer_step(cfg.seq, state.seq, leg, err, north, east, depth, state.cur.cn_hat_m_s,
+                                   state.cur.ce_hat_m_s, _crab_change(cfg, state, leg))
+    guid_h_state, guid_v_state, los_state = state.guid_h, state.guid_v, state.los
     if seq_info.reached_index >= 0:
         leg = _active_leg(cfg, seq)
         err = track_errors(leg, north, east, depth)
         guid_h_state = initial_guidance_state(cfg.guid_h)
         guid_v_state = initial_guidance_state(cfg.guid_v)
+        los_state = initial_los_state(cfg.los) if cfg.los is not None else None
+        if seq_info.reached_index < len(cfg.loiter_frames) and cfg.loiter_frames[seq_info.reached_index] > 0:
+            seq = replace(seq, loiter_left=cfg.loiter_frames[seq_info.reached_index])
 
     cur = current_observer_step(cfg.cur, state.cur, nav.t_us, north, east, *numbers[3:9])
-    psi_crab, _ = crab_angle(cfg.cur, cur, leg.right_n, leg.right_e)
-    psi_corr, guid_h, gh_info = guidance_step(cfg.guid_h, guid_h_state, err.d1_m)
+    u_com, inv_u = _leg_speed(cfg, seq)
     theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, err.d2_m)
-    psi_com = wrap_pi(ar, leg.psi0_rad + psi_crab - psi_corr)
     theta_com = leg.theta0_rad - theta_corr
+    if cfg.los is not None:
+        c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n
+        c_right = cur.cn_hat_m_s * leg.right_n + cur.ce_hat_m_s * leg.right_e
+        psi_corr, los_state, los_info = los_step(cfg.los, los_state, err.d1_m, c_along, c_right, u_com, inv_u)
+        psi_crab = los_info.crab_rad
+        guid_h = guid_h_state
+        gh_info = _los_as_guidance_info(ar, los_info)
+        psi_com = wrap_pi(ar, leg.psi0_rad - psi_corr)
+    else:
+        psi_crab = _leg_crab(cfg, cur, leg, inv_u)
+        psi_corr, guid_h, gh_info = guidance_step(cfg.guid_h, guid_h_state, err.d1_m)
+        psi_com = wrap_pi(ar, leg.psi0_rad + psi_crab - psi_corr)
+    stop = False
+    if seq.loiter_left > 0 or (seq.mission_complete and cfg.end_action == MIS_END_LOITER):
+        psi_com = wrap_pi(ar, wrap_pi(ar, numbers[5]) + cfg.loiter_turn_rad)   # circle at the heading limit
+    elif seq.mission_complete and cfg.end_action == MIS_END_SURFACE:
+        theta_com, u_com, stop = cfg.rise_theta_rad, ar.zero, True
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,
-                          psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab)
+                          psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab, los_state, u_com, stop)
+
+
+def _crab_change(cfg: FrameConfig, state: FrameState, leg: LegGeometry):
+    """The next leg's crab minus the active leg's, from the observer's estimate (for the wheel-over point);
+    None when there is no pass-by turn ahead."""
+    sw = cfg.seq.switches
+    if sw is None or state.seq.mission_complete or state.seq.loiter_left > 0:
+        return None
+    s = sw[state.seq.leg_index]
+    if s.next_right_n is None:
+        return None
+    _, inv_u = _leg_speed(cfg, state.seq)
+    c = state.cur
+    crab_in = asin_approx(cfg.ar, -(c.cn_hat_m_s * leg.right_n + c.ce_hat_m_s * leg.right_e) * inv_u)[0]
+    crab_out = asin_approx(cfg.ar, -(c.cn_hat_m_s * s.next_right_n + c.ce_hat_m_s * s.next_right_e) * inv_u)[0]
+    return crab_out - crab_in
+
+
+def _leg_speed(cfg: FrameConfig, seq: SequencerState):
+    """(speed command, its inverse) of the active leg (the last leg's after the mission)."""
+    if not cfg.leg_u_m_s:
+        return cfg.u_cruise_m_s, cfg.cur.inv_speed_s_m
+    return cfg.leg_u_m_s[seq.leg_index], cfg.leg_inv_u_s_m[seq.leg_index]
+
+
+def _leg_crab(cfg: FrameConfig, cur: CurrentObserverState, leg: LegGeometry, inv_u):
+    """The paper law's crab feedforward for the leg at the leg's own speed command."""
+    if not cfg.cur.enabled:
+        return cfg.ar.zero
+    if inv_u is cfg.cur.inv_speed_s_m:
+        return crab_angle(cfg.cur, cur, leg.right_n, leg.right_e)[0]
+    across = cur.cn_hat_m_s * leg.right_n + cur.ce_hat_m_s * leg.right_e
+    return asin_approx(cfg.ar, -across * inv_u)[0]
+
+
+@dataclass(frozen=True)
+class _LosGuidanceInfo:
+    mode: int
+    saturated: bool
+    d_dot_m_s: object
+    i_term_rad: object
+    bump_rad: object
+
+
+def _los_as_guidance_info(ar: Arith, info) -> _LosGuidanceInfo:
+    return _LosGuidanceInfo(mode=0, saturated=info.saturated, d_dot_m_s=ar.zero, i_term_rad=info.integ,
+                            bump_rad=ar.zero)
 
 
 def frame_step(cfg: FrameConfig, state: FrameState, nav: NavInput):
@@ -272,10 +391,14 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
 
     rudder, smc_h_info = smc_heading_step(cfg.smc_h, wrap_pi(ar, heading), psi_com, v, r)
     stern, smc_p, smc_p_info = smc_pitch_step(cfg.smc_p, state.smc_p, pitch, theta_com, w, q)
-    rpm, speed, spd_info = speed_step(cfg.speed, state.speed, cfg.u_cruise_m_s, u)
+    u_com = cfg.u_cruise_m_s if g.u_com is None else g.u_com
+    rpm, speed, spd_info = speed_step(cfg.speed, state.speed, u_com, u)
+    if g.stop_propeller:
+        rpm, stern = ar.zero, ar.zero - cfg.smc_p.delta_max_rad
 
     new_state = FrameState(frame_index=state.frame_index + 1, seq=seq, guid_h=guid_h, guid_v=guid_v,
-                           smc_p=smc_p, speed=speed, cur=g.cur, sat_events_total=state.sat_events_total)
+                           smc_p=smc_p, speed=speed, cur=g.cur, sat_events_total=state.sat_events_total,
+                           los=g.los)
     sat_events = 0
     if ar.name == "fixed":
         observed = (north, east, depth, pitch, heading, u, v, w, q, r, err.d1_m, err.d2_m, err.along_m,
@@ -295,7 +418,7 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
         psi_corr_rad=f(psi_corr), theta_corr_rad=f(theta_corr), psi_com_rad=f(psi_com), theta_com_rad=f(theta_com),
         psi_crab_rad=f(g.psi_crab), current_n_m_s=f(g.cur.cn_hat_m_s), current_e_m_s=f(g.cur.ce_hat_m_s),
         sigma_heading=f(smc_h_info.sigma), sigma_pitch=f(smc_p_info.sigma),
-        theta_i_rad_s=f(smc_p.theta_i_rad_s), u_com_m_s=f(cfg.u_cruise_m_s),
+        theta_i_rad_s=f(smc_p.theta_i_rad_s), u_com_m_s=f(u_com),
         guid_h_mode=MODE_NAMES[gh_info.mode], guid_v_mode=MODE_NAMES[gv_info.mode],
         psi_corr_saturated=gh_info.saturated, theta_corr_saturated=gv_info.saturated,
         rudder_saturated=smc_h_info.saturated, stern_saturated=smc_p_info.saturated,
@@ -306,7 +429,8 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
 
 
 def _substates(state: FrameState):
-    return (state.guid_h, state.guid_v, state.smc_p, state.speed, state.cur)
+    subs = (state.guid_h, state.guid_v, state.smc_p, state.speed, state.cur)
+    return subs if state.los is None else subs + (state.los,)
 
 
 def _count_flagged(state: FrameState) -> int:
@@ -329,4 +453,5 @@ def _clear_flags(state: FrameState) -> FrameState:
         return replace(sub, **changes) if changes else sub
 
     return replace(state, guid_h=clean(state.guid_h), guid_v=clean(state.guid_v), smc_p=clean(state.smc_p),
-                   speed=clean(state.speed), cur=clean(state.cur))
+                   speed=clean(state.speed), cur=clean(state.cur),
+                   los=clean(state.los) if state.los is not None else None)

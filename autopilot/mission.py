@@ -6,7 +6,10 @@ MissionError that names the item:
 - a non-finite coordinate, a coordinate farther than MAX_OFFSET_M from home (keeps every difference
   inside the Q16.16 range of the fixed-point build), a negative depth (above the surface);
 - a leg shorter than MIN_LEG_M, or with less than MIN_LEG_M horizontally (no course to steer), or
-  steeper than MAX_PATH_ANGLE_DEG (a track the vehicle cannot follow by pitching).
+  steeper than MAX_PATH_ANGLE_DEG (a track the vehicle cannot follow by pitching);
+- a per-waypoint acceptance radius (0 = automatic from the turn) outside [0, MAX_ACCEPT_RADIUS_M], a leg speed
+  (0 = the SPD_CRUISE_M_S parameter) outside [0, MAX_LEG_SPEED_M_S], a loiter time outside [0, MAX_LOITER_S].
+A waypoint's speed_m_s applies to the legs from it on until another waypoint sets one (DO_CHANGE_SPEED).
 """
 from __future__ import annotations
 
@@ -17,6 +20,9 @@ MAX_WAYPOINTS = 128
 MIN_LEG_M = 1.0
 MAX_OFFSET_M = 10_000.0
 MAX_PATH_ANGLE_DEG = 45.0
+MAX_ACCEPT_RADIUS_M = 500.0
+MAX_LEG_SPEED_M_S = 5.0
+MAX_LOITER_S = 86_400.0
 
 
 class MissionError(ValueError):
@@ -28,6 +34,9 @@ class Waypoint:
     north_m: float
     east_m: float
     depth_m: float
+    accept_radius_m: float = 0.0  # NAV_WAYPOINT param2; 0 = automatic from the turn geometry
+    speed_m_s: float = 0.0        # speed through the water from this waypoint on (DO_CHANGE_SPEED); 0 = unchanged
+    loiter_s: float = 0.0         # NAV_LOITER_TIME: time to loiter here before going on
 
     def as_tuple(self) -> tuple:
         return (self.north_m, self.east_m, self.depth_m)
@@ -62,6 +71,16 @@ class Mission:
     def leg_count(self) -> int:
         return len(self.waypoints) - 1
 
+    def leg_speeds_m_s(self, cruise_m_s: float) -> tuple:
+        """Speed command through the water of every leg: the last speed a waypoint at or before the leg's
+        start set, else cruise_m_s."""
+        speeds, current = [], cruise_m_s
+        for wp in self.waypoints[:-1]:
+            if wp.speed_m_s > 0.0:
+                current = wp.speed_m_s
+            speeds.append(current)
+        return tuple(speeds)
+
     def leg(self, index: int) -> tuple:
         """(A, B) waypoints of leg `index`."""
         return self.waypoints[index], self.waypoints[index + 1]
@@ -95,6 +114,11 @@ def validate_waypoints(waypoints) -> None:
                 raise MissionError(f"waypoint {i}: {name} = {value} m is beyond {MAX_OFFSET_M:.0f} m from home")
         if wp.depth_m < 0.0:
             raise MissionError(f"waypoint {i}: depth_m = {wp.depth_m} is above the surface")
+        for name, top in (("accept_radius_m", MAX_ACCEPT_RADIUS_M), ("speed_m_s", MAX_LEG_SPEED_M_S),
+                          ("loiter_s", MAX_LOITER_S)):
+            value = getattr(wp, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= top:
+                raise MissionError(f"waypoint {i}: {name} = {value!r} is outside [0, {top:g}]")
     tan_max = math.tan(math.radians(MAX_PATH_ANGLE_DEG))
     for i in range(len(waypoints) - 1):
         a, b = waypoints[i], waypoints[i + 1]

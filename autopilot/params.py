@@ -26,6 +26,9 @@ NAME_MAX_LEN = 16
 
 SMC_FUNC_SIGN, SMC_FUNC_SAT, SMC_FUNC_TANH = 0, 1, 2
 WP_CAPTURE_SPHERE, WP_CAPTURE_PLANE, WP_CAPTURE_EITHER = 0, 1, 2
+GUID_LAW_PAPER, GUID_LAW_ILOS, GUID_LAW_ALOS = 0, 1, 2
+WP_TURN_PASS_THROUGH, WP_TURN_PASS_BY = 0, 1
+MIS_END_HOLD, MIS_END_SURFACE, MIS_END_LOITER = 0, 1, 2
 
 
 class ParamError(ValueError):
@@ -81,6 +84,23 @@ PARAM_TABLE: tuple = (
              integer=True),
     ParamDef("FS_TIMEOUT_MS", "ms", 200, 60000, 1500, "nav-input silence before the executive's failsafe",
              integer=True),
+    # guidance for any mission (docs/guidance.md, "Line of sight" and "Turns"); appended, table order is the index
+    ParamDef("GUID_LAW", "enum", 0, 2, GUID_LAW_PAPER, "heading law: 0 paper multi-mode, 1 ILOS, 2 ALOS",
+             integer=True),
+    ParamDef("GUID_LOS_LA_M", "m", 2.0, 200.0, 20.0, "LOS look-ahead distance Delta"),
+    ParamDef("GUID_LOS_CHI_DEG", "deg", 5.0, 45.0, 45.0, "LOS bound on the closing course angle"),
+    ParamDef("GUID_LOS_KI", "-", 0.0, 2.0, 0.2, "ILOS integral weight sigma (-) / ALOS gain gamma (rad/(m*s))"),
+    ParamDef("GUID_LOS_IMAX", "m|deg", 0.0, 200.0, 20.0, "ILOS |y_int| bound (m) / ALOS |beta_hat| bound (deg)"),
+    ParamDef("WP_TURN_MODE", "enum", 0, 1, WP_TURN_PASS_BY,
+             "0 pass-through (sphere WP_RADIUS_M / plane), 1 pass-by (wheel-over)", integer=True),
+    ParamDef("WP_TURN_R_M", "m", 1.0, 500.0, 16.8, "turning radius at full rudder (steady turn diameter / 2)"),
+    ParamDef("WP_TURN_LAG_M", "m", 0.0, 200.0, 6.5, "advance at 90 deg minus the turning radius (rudder lag)"),
+    ParamDef("WP_TURN_SPD_RAT", "-", 0.1, 1.0, 0.70, "speed in a full-rudder turn / approach speed"),
+    ParamDef("WP_ACC_MARGIN_M", "m", 1.0, 100.0, 10.0, "automatic acceptance radius: closest approach + this"),
+    ParamDef("MIS_END_ACT", "enum", 0, 2, MIS_END_HOLD,
+             "after the last waypoint: 0 hold the last leg, 1 surface, 2 loiter", integer=True),
+    ParamDef("MAX_DEPTH", "m", 1.0, 6000.0, 100.0, "deepest waypoint accepted (feasibility check)"),
+    ParamDef("SPD_MAX_M_S", "m/s", 0.1, 5.0, 1.8, "highest speed command the vehicle can hold (clamp)"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

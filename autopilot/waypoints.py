@@ -6,20 +6,66 @@ Capture modes (parameter WP_CAPTURE):
 - "plane": the vehicle has passed the plane through B normal to the leg (along-track >= leg length),
   which catches a pass outside the sphere (a current, a large cross-track error).
 - "either" (default): whichever comes first.
+Pass-by (WP_TURN_MODE = 1, `plan_turns`): leg i ends at its wheel-over point, along_m >= length - L_wo, with
+    L_wo = R tan(|delta| / 2) + lag + k_n c_n + k_e c_e        (clamped to [0, L_max])
+delta the course change at the leg's end, R the turning radius (WP_TURN_R_M), lag the rudder lag (WP_TURN_LAG_M),
+and a current term (linear in the observer's estimate c, coefficients per leg): the drift across the next leg
+during the turn, T = |delta| R / (U * WP_TURN_SPD_RAT), moved onto this leg, plus the lag over the ground, plus
+dL/d(delta) times (crab out - crab in), the heading change the crabs add to the course change. Or
+inside the waypoint's acceptance sphere: NAV_WAYPOINT param2, or automatic = the closest approach of the turn
+arc, R (1 / cos(delta / 2) - 1), plus WP_ACC_MARGIN_M; the sphere grows by the current's forward shift of the
+wheel-over point. L_max keeps the wheel-over point after the roll-out of the previous turn onto the leg. Pass-through (0): the sphere WP_RADIUS_M (or param2) and
+the plane through B, by WP_CAPTURE, as the paper's bench flew it.
 Waypoint 0 is the start of the first leg and is never "reached"; leg i ends at waypoint i + 1. At most one
 waypoint is captured per frame. Capturing the last waypoint sets `mission_complete`: the frame then holds
 the extension of the final leg at the final depth, at the cruise speed, and captures nothing more.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
-from autopilot.arith import Arith
-from autopilot.params import WP_CAPTURE_EITHER, WP_CAPTURE_PLANE, WP_CAPTURE_SPHERE
+from autopilot.arith import Arith, clamp
+from autopilot.params import WP_CAPTURE_EITHER, WP_CAPTURE_PLANE, WP_CAPTURE_SPHERE, WP_TURN_PASS_BY
 from autopilot.track_geometry import LegGeometry, TrackErrors
 
+TURN_HALF_ANGLE_MAX_RAD = math.radians(87.5)   # tan(delta/2) capped: a 175+ deg turn uses the 175 deg figure
+DRIFT_SIN_MIN = 0.5                            # |sin(delta)| floor of the drift term (turns near 0 or 180 deg)
+
 CAPTURE_MODES = {"sphere": WP_CAPTURE_SPHERE, "plane": WP_CAPTURE_PLANE, "either": WP_CAPTURE_EITHER}
+
+
+@dataclass(frozen=True)
+class TurnPlan:
+    """How leg i ends (float, config time): the wheel-over distance before its end and the acceptance radius."""
+
+    turn_deg: float          # course change at the leg's end (+ = to the right), 0 for the last leg
+    wheel_over_m: float      # L_wo in still water
+    k_n_s: float             # L_wo change per m/s of current north (s)
+    k_e_s: float
+    wheel_over_max_m: float  # L_wo clamp
+    accept_radius_m: float   # sphere around the leg's end
+    closest_m: float         # closest approach of the turn arc to the waypoint
+    overshoot_est_m: float = 0.0  # still water: how far the arc goes past the next leg when L_wo is clamped
+    k_dpsi_m_rad: float = 0.0     # L_wo change per rad of (crab out - crab in): the heading change differs
+    next_right_n: float = 0.0     # the next leg's right normal (its crab, per frame)
+    next_right_e: float = 0.0
+
+
+@dataclass(frozen=True)
+class LegSwitch:
+    """TurnPlan in the sequencer's numbers."""
+
+    wo_m: Any
+    k_n_s: Any
+    k_e_s: Any
+    wo_max_m: Any
+    radius_m: Any
+    radius_sq_m2: Any
+    k_dpsi_m_rad: Any = None
+    next_right_n: Any = None
+    next_right_e: Any = None
 
 
 @dataclass(frozen=True)
@@ -29,12 +75,14 @@ class SequencerParams:
     radius_sq_m2: Any
     capture: int
     leg_count: int
+    switches: tuple | None = None   # LegSwitch per leg: pass-by; None: pass-through with one radius
 
 
 @dataclass(frozen=True)
 class SequencerState:
     leg_index: int
     mission_complete: bool
+    loiter_left: int = 0   # frames still to circle at the waypoint just captured (NAV_LOITER_TIME)
 
 
 @dataclass(frozen=True)
@@ -44,8 +92,10 @@ class SequencerInfo:
     by_plane: bool
 
 
-def make_sequencer_params(ar: Arith, radius_m: float, capture, leg_count: int) -> SequencerParams:
-    """capture: "sphere" | "plane" | "either" or the WP_CAPTURE number; leg_count >= 1."""
+def make_sequencer_params(ar: Arith, radius_m: float, capture, leg_count: int,
+                          switches: tuple | None = None) -> SequencerParams:
+    """capture: "sphere" | "plane" | "either" or the WP_CAPTURE number; leg_count >= 1; switches: LegSwitch
+    per leg (pass-by and per-waypoint radii; capture is then unused), or None."""
     if isinstance(capture, str):
         if capture not in CAPTURE_MODES:
             raise ValueError(f"unknown capture mode {capture!r}: expected sphere, plane or either")
@@ -56,8 +106,81 @@ def make_sequencer_params(ar: Arith, radius_m: float, capture, leg_count: int) -
         raise ValueError(f"unknown capture mode {capture!r}: expected sphere, plane or either")
     if not radius_m > 0.0 or leg_count < 1:
         raise ValueError("sequencer: radius_m must be > 0 and leg_count >= 1")
+    if switches is not None and len(switches) != leg_count:
+        raise ValueError(f"sequencer: {len(switches)} leg switches for {leg_count} legs")
     return SequencerParams(ar=ar, radius_m=ar.num(radius_m), radius_sq_m2=ar.num(radius_m * radius_m),
-                           capture=mode, leg_count=leg_count)
+                           capture=mode, leg_count=leg_count, switches=switches)
+
+
+def _course(a, b) -> tuple:
+    dn, de = b[0] - a[0], b[1] - a[1]
+    h = math.hypot(dn, de)
+    return dn / h, de / h, h
+
+
+def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s: tuple | None = None) -> tuple:
+    """TurnPlan of every leg of the (north, east, depth) points; speeds_m_s per leg, radii_m per waypoint
+    (param2, 0 = automatic). Pass-through (WP_TURN_MODE 0), the last waypoint and a loiter waypoint: no
+    wheel-over, radius param2 or WP_RADIUS_M (pass-through) / WP_ACC_MARGIN_M (pass-by)."""
+    loiter_s = loiter_s or (0.0,) * len(points)
+    pass_by = params["WP_TURN_MODE"] == WP_TURN_PASS_BY
+    r_turn, lag, spd_rat = params["WP_TURN_R_M"], params["WP_TURN_LAG_M"], params["WP_TURN_SPD_RAT"]
+    margin = params["WP_ACC_MARGIN_M"]
+    plans = []
+    legs = len(points) - 1
+    prev_rollout_m = 0.0
+    for i in range(legs):
+        tn, te, h_in = _course(points[i], points[i + 1])
+        given = radii_m[i + 1]
+        if not pass_by or i == legs - 1 or loiter_s[i + 1] > 0.0:
+            radius = given if given > 0.0 else (params["WP_RADIUS_M"] if not pass_by else margin)
+            plans.append(TurnPlan(0.0, 0.0, 0.0, 0.0, 0.0, radius, 0.0))
+            prev_rollout_m = 0.0
+            continue
+        on, oe, h_out = _course(points[i + 1], points[i + 2])
+        cross = tn * oe - te * on
+        turn = math.atan2(cross, tn * on + te * oe)
+        half = min(abs(turn) / 2.0, TURN_HALF_ANGLE_MAX_RAD)
+        wo = r_turn * math.tan(half) + lag
+        closest = r_turn * (1.0 / math.cos(half) - 1.0)
+        u = max(speeds_m_s[i], 0.1)
+        t_turn = abs(turn) * r_turn / (u * spd_rat)
+        # right normal of the next leg; drift across it during the turn, moved onto this leg
+        rn, re = -oe, on
+        dot_tr = tn * rn + te * re
+        if abs(dot_tr) < DRIFT_SIN_MIN:
+            dot_tr = math.copysign(DRIFT_SIN_MIN, dot_tr if dot_tr != 0.0 else 1.0)
+        k_n = t_turn * rn / dot_tr + lag / u * tn
+        k_e = t_turn * re / dot_tr + lag / u * te
+        # the wheel-over point must lie after the roll-out of the previous turn onto this leg
+        wo_max = max(0.5 * h_in, h_in - prev_rollout_m)
+        wo_used = min(wo, wo_max)
+        radius = given if given > 0.0 else closest + margin
+        overshoot = _arc_overshoot_m(r_turn, wo_used - lag, turn)
+        # d L / d delta = R / (2 cos^2(delta/2)), signed: a crab that adds to the turn makes it longer
+        k_dpsi = math.copysign(r_turn / (2.0 * math.cos(half) ** 2), turn) if half < TURN_HALF_ANGLE_MAX_RAD else 0.0
+        plans.append(TurnPlan(math.degrees(turn), wo_used, k_n, k_e, wo_max, radius, closest, overshoot,
+                              k_dpsi, rn, re))
+        prev_rollout_m = r_turn * math.tan(half)
+    return tuple(plans)
+
+
+def _arc_overshoot_m(r_turn: float, start_m: float, turn_rad: float) -> float:
+    """How far a full-rudder arc begun start_m before the waypoint reaches past the next leg's line (still
+    water): R minus the distance of the arc's centre from that line, when positive."""
+    # waypoint at the origin, this leg along +x, the turn toward +y; the next leg leaves at angle |turn|
+    cx, cy = -max(start_m, 0.0), r_turn
+    nx, ny = -math.sin(abs(turn_rad)), math.cos(abs(turn_rad))   # the next leg's normal toward the turn side
+    return max(0.0, r_turn - (cx * nx + cy * ny))
+
+
+def make_leg_switches(ar: Arith, plans: tuple) -> tuple:
+    """The sequencer's per-leg constants from plan_turns (config time)."""
+    return tuple(LegSwitch(wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
+                           wo_max_m=ar.num(p.wheel_over_max_m), radius_m=ar.num(p.accept_radius_m),
+                           radius_sq_m2=ar.num(p.accept_radius_m * p.accept_radius_m),
+                           k_dpsi_m_rad=ar.num(p.k_dpsi_m_rad), next_right_n=ar.unit(p.next_right_n),
+                           next_right_e=ar.unit(p.next_right_e)) for p in plans)
 
 
 def initial_sequencer_state() -> SequencerState:
@@ -75,13 +198,45 @@ def inside_sphere(p: SequencerParams, leg: LegGeometry, north_m, east_m, depth_m
     return dn * dn + de * de + dd * dd <= p.radius_sq_m2
 
 
+def _inside(radius_m, radius_sq_m2, leg: LegGeometry, north_m, east_m, depth_m) -> bool:
+    dn = north_m - leg.b_n
+    de = east_m - leg.b_e
+    dd = depth_m - leg.b_d
+    if abs(dn) > radius_m or abs(de) > radius_m or abs(dd) > radius_m:
+        return False
+    return dn * dn + de * de + dd * dd <= radius_sq_m2
+
+
+def wheel_over_m(ar: Arith, sw: LegSwitch, current_n_m_s, current_e_m_s, crab_change_rad=None):
+    """L_wo of a leg in the estimated current (multiply, add, clamp); crab_change_rad = the next leg's crab minus
+    this leg's (the heading change is the course change plus it)."""
+    wo = sw.wo_m + sw.k_n_s * current_n_m_s + sw.k_e_s * current_e_m_s
+    if crab_change_rad is not None:
+        wo = wo + sw.k_dpsi_m_rad * crab_change_rad
+    return clamp(wo, ar.zero, sw.wo_max_m)
+
+
 def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, errors: TrackErrors,
-                   north_m, east_m, depth_m):
-    """Test the active leg's end for capture. Returns (new_state, info)."""
+                   north_m, east_m, depth_m, current_n_m_s=None, current_e_m_s=None, crab_change_rad=None):
+    """Test the active leg's end for capture (the current estimate moves a pass-by wheel-over point).
+    Returns (new_state, info)."""
     if s.mission_complete:
         return s, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
-    by_sphere = p.capture != WP_CAPTURE_PLANE and inside_sphere(p, leg, north_m, east_m, depth_m)
-    by_plane = p.capture != WP_CAPTURE_SPHERE and errors.along_m >= leg.length_m
+    if s.loiter_left > 0:
+        return (SequencerState(s.leg_index, False, s.loiter_left - 1),
+                SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False))
+    if p.switches is not None:
+        sw = p.switches[s.leg_index]
+        if current_n_m_s is None:
+            wo, radius = sw.wo_m, sw.radius_m
+        else:
+            wo = wheel_over_m(p.ar, sw, current_n_m_s, current_e_m_s, crab_change_rad)
+            radius = sw.radius_m + (wo - sw.wo_m if wo > sw.wo_m else p.ar.zero)
+        by_sphere = _inside(radius, radius * radius, leg, north_m, east_m, depth_m)
+        by_plane = errors.along_m >= leg.length_m - wo
+    else:
+        by_sphere = p.capture != WP_CAPTURE_PLANE and inside_sphere(p, leg, north_m, east_m, depth_m)
+        by_plane = p.capture != WP_CAPTURE_SPHERE and errors.along_m >= leg.length_m
     if not (by_sphere or by_plane):
         return s, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
     reached = s.leg_index + 1

@@ -74,11 +74,14 @@ def reversals_per_minute(commands_rad, duration_s: float) -> float:
 CAPTURE_MODES = {0: "sphere", 1: "plane", 2: "either", "sphere": "sphere", "plane": "plane", "either": "either"}
 
 
-def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, capture_mode="either") -> dict:
+def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, capture_mode="either",
+                   radii_m=None, plane_offsets_m=None) -> dict:
     """Waypoints and per-leg errors from the truth log (dict of equal-length arrays, see truth_log).
 
-    capture_mode: "sphere", "plane" or "either" (or the WP_CAPTURE parameter's 0, 1, 2)."""
-    capture_mode = CAPTURE_MODES[capture_mode]
+    capture_mode: "sphere", "plane" or "either" (or the WP_CAPTURE parameter's 0, 1, 2). radii_m and
+    plane_offsets_m (per leg: the acceptance radius of its end, and how far before its end the capture plane
+    lies, the wheel-over distance) score a pass-by mission: capture is then "either" with those."""
+    capture_mode = CAPTURE_MODES[capture_mode] if radii_m is None else "either"
     t = truth["t_s"]
     pos = np.column_stack([truth["north_m"], truth["east_m"], truth["depth_m"]])
     heading = truth["heading_rad"]
@@ -87,12 +90,13 @@ def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, c
     waypoint_rows = [{"name": names[0], "reached": True, "t_s": 0.0, "miss_distance_m": None, "role": "start"}]
     leg_rows = []
     start_idx = 0
-    for leg in legs:
+    for index, leg in enumerate(legs):
         rel = pos[start_idx:] - leg.origin
         along = rel @ leg.direction
         dist_sq = np.sum((pos[start_idx:] - leg.target) ** 2, axis=1)
-        inside = dist_sq <= capture_radius_m**2
-        passed = along >= leg.length_m
+        radius = capture_radius_m if radii_m is None else radii_m[index]
+        inside = dist_sq <= radius**2
+        passed = along >= leg.length_m - (0.0 if plane_offsets_m is None else plane_offsets_m[index])
         hit = {"sphere": inside, "plane": passed, "either": inside | passed}[capture_mode]
         hits = np.flatnonzero(hit)
         reached = len(hits) > 0

@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 from hil_sim.metrics import jitter_summary, score_commands, score_tracking
+from hil_sim.mission_scores import true_wheel_over_m
 
 WAYPOINT_NAMES = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 
@@ -23,7 +24,8 @@ def build_metrics(record) -> dict:
     params = record.params
     names = waypoint_names(len(record.waypoints_ned))
     tracking = score_tracking(record.truth.as_dict(), record.waypoints_ned, names,
-                              capture_radius_m=params["WP_RADIUS_M"], capture_mode=params["WP_CAPTURE"])
+                              capture_radius_m=params["WP_RADIUS_M"], capture_mode=params["WP_CAPTURE"],
+                              **leg_capture_kwargs(record))
     veh = record.vehicle
     commands = score_commands(record.frames.as_dict(), math.radians(params["SMC_RUD_MAX_DEG"]),
                               math.radians(params["SMC_STN_MAX_DEG"]), params["SPD_RPM_MAX"]) \
@@ -62,6 +64,20 @@ def build_metrics(record) -> dict:
         "current": {"speed_m_s": record.scenario.current_speed_m_s,
                     "toward_deg": math.degrees(record.scenario.current_toward_rad)},
     }
+
+
+def leg_capture_kwargs(record) -> dict:
+    """score_tracking's per-leg capture (radius, wheel-over) when the run's turn plan is pass-by or has
+    per-waypoint radii (record.turn_plans, from the autopilot's configuration), else nothing."""
+    plans = getattr(record, "turn_plans", None)
+    if not plans or not (record.params["WP_TURN_MODE"] == 1 or any(p.accept_radius_m > 0 for p in plans)):
+        return {}
+    sc = record.scenario
+    cn = sc.current_speed_m_s * math.cos(sc.current_toward_rad)
+    ce = sc.current_speed_m_s * math.sin(sc.current_toward_rad)
+    # the wheel-over distance in the TRUE current (the autopilot moves it with its estimate of the same)
+    offsets = [true_wheel_over_m(p, cn, ce, record.params["SPD_CRUISE_M_S"]) for p in plans]
+    return {"radii_m": [p.accept_radius_m for p in plans], "plane_offsets_m": offsets}
 
 
 def write_run_folder(record, out_dir: Path) -> dict:

@@ -34,6 +34,7 @@ from pathlib import Path
 
 from firmware_iface.platform.frame_log import FrameLog
 from hil_sim.processes import HilRunError, start_child, wait_ready_file
+from autopilot.frame import mission_turn_plans
 from hil_sim.run_inproc import AutopilotSetup, RunRecord, load_mission
 from hil_sim.scenario import KNOT_M_S, Scenario, ScenarioError, load_scenario
 from hil_sim.truth_log import TruthLog
@@ -272,7 +273,8 @@ def _load_record(out_dir: Path, scenario, setup, link, params, mission_file, rea
         truth=truth, frames=frames, executive_stats=ap["executive"],
         firmware_counts={"failsafe_entries": ap["failsafe"]["entries"], "frames_run": ap["frames_run"]},
         plant_clamps=sim["plant_clamps"], sim_time_s=sim["sim_time_s"], wall_time_s=sim["loop_wall_s"],
-        mission_complete=bool(ap["mission_complete"]), params=params, vehicle=load_vehicle(scenario.vehicle),
+        mission_complete=bool(ap["mission_complete"]), params=params,
+        turn_plans=mission_turn_plans(mission_file.mission, params), vehicle=load_vehicle(scenario.vehicle),
         link_stats=link_stats(sim, ap, realtime, cable_counters),
     )
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from firmware_iface.platform.clocks import PerfCounter, SimClock
 from autopilot.executive import Executive
 from autopilot.firmware import Firmware
-from autopilot.frame import build_frame_config
+from autopilot.frame import build_frame_config, mission_turn_plans
 from autopilot.mission_file import parse_qgc_wpl
 from autopilot.params import ParamSet
 from hil_sim.current import OceanCurrent
@@ -62,6 +62,7 @@ class RunRecord:
     params: ParamSet
     vehicle: object
     link_stats: dict
+    turn_plans: tuple = ()   # the autopilot's TurnPlan per leg (wheel-over, acceptance radius), for scoring
 
 
 def build_plant(scenario: Scenario):
@@ -124,5 +125,6 @@ def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> 
         firmware_counts={"failsafe_entries": firmware.failsafe_entries, "frames_run": firmware.frames_run},
         plant_clamps=dict(plant.clamp_counts), sim_time_s=sim_time_s,
         wall_time_s=time.perf_counter() - wall_start, mission_complete=complete, params=params,
+        turn_plans=mission_turn_plans(mission_file.mission, params),
         vehicle=vehicle, link_stats={"messages_to_autopilot": 0, "messages_to_sim": 0, "bad_crc": 0, "dropped": 0},
     )

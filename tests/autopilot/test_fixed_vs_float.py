@@ -216,7 +216,8 @@ def scenario(draw):
 
 
 def configs(mission, gains, func):
-    params = ParamSet.default().with_value("SMC_FUNC", func)
+    # pass-through capture: near_a_discontinuity knows its sphere and plane (pass-by: tests/autopilot/test_turns.py)
+    params = ParamSet.default().with_values({"SMC_FUNC": func, "WP_TURN_MODE": 0})
     return (build_frame_config(mission, params, gains, "float"), build_frame_config(mission, params, gains, "fixed"))
 
 

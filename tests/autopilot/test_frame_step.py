@@ -43,6 +43,7 @@ def test_left_of_track_and_below_the_path_give_the_opposite_commands():
 
 
 def setup_with(**changes):
+    changes = {"WP_TURN_MODE": 0, **changes}    # these cases test the pass-through sphere / plane capture
     cfg = build_frame_config(reference_mission(), ParamSet.default().with_values(changes), "paper_bian_wang")
     return cfg, initial_frame_state(cfg)
 

@@ -71,7 +71,7 @@ def test_space_separated_fields_and_blank_lines_are_accepted():
     (lambda rows: rows[:2] + [row(1, 3, "abc", -121.9, -10)] + rows[3:], "line 3: lat 'abc' is not a number"),
     (lambda rows: rows[:2] + [row(1, 3, 36.8, "nan", -10)] + rows[3:], "line 3: lon 'nan' is not finite"),
     (lambda rows: rows[:2] + [row(1, 3, 95.0, -121.9, -10)] + rows[3:], "line 3: lat 95.0 out of range"),
-    (lambda rows: rows[:2] + [row(1, 3, 36.8, -121.9, -10, p1=5.0)] + rows[3:], "line 3: p1 \\(hold time\\)"),
+    (lambda rows: rows[:2] + [row(1, 3, 36.8, -121.9, -10, p1=-5.0)] + rows[3:], "line 3: param1 \\(hold time\\)"),
     (lambda rows: rows[:2] + [row(1, 3, 36.8, -121.9, -10, auto=0)] + rows[3:], "line 3: autocontinue 0"),
     (lambda rows: rows[:2] + [row(1, "x", 36.8, -121.9, -10)] + rows[3:], "line 3: frame 'x' is not an integer"),
 ])

@@ -1,0 +1,123 @@
+"""Line-of-sight heading guidance about the course over the ground (ILOS and ALOS), an alternative to the
+paper's multi-mode law (autopilot/guidance.py), selected by GUID_LAW (docs/guidance.md, "Line of sight").
+
+The closing angle is a COURSE angle, bounded, and the heading that realises it in the estimated current is
+computed for that course (not for the track), so the vehicle keeps moving along the track while it closes:
+
+    chi'   = atan(x),  x = clamp((d1 + sigma * y_int) / Delta, +-tan(chi_max))     ILOS (Borhaug, Pavlov and
+    y_int' = U cos^2(chi') d1 / Delta   (= U Delta d1 / ((d1 + sigma y_int)^2 + Delta^2))  Pettersen 2008;
+                                                                              Caharija et al. 2016)
+    chi'   = atan(clamp(d1 / Delta, +-tan(chi_max))) + beta_hat                ALOS (Fossen 2023)
+    beta'  = gamma cos(chi'_los) d1     (= gamma Delta d1 / sqrt(Delta^2 + d1^2)), |beta| <= beta_max
+    course_com = psi0 - chi'
+    crab'  = asin(-(c . r') / U),  r' = sin(chi') t + cos(chi') r   (right normal of the commanded course)
+    psi_com    = psi0 - chi' + crab'                                  (crab' = 0 without the observer)
+
+d1 is the cross-track error (m, + right), Delta the look-ahead distance, t and r the leg's horizontal unit
+vectors, c the observer's current estimate, U the leg's speed command through the water. The law returns
+psi' = chi' - crab' so that psi_com = psi0 - psi' as for the paper's law (frame.py adds no crab of its own).
+
+Per frame: multiply, add, compare; atan by the odd polynomial of Abramowitz and Stegun 4.4.49 on [-1, 1]
+(|error| <= 1e-5 rad), so chi_max <= 45 deg; sin/cos/asin by the polynomials of arith.py. 1/Delta, tan(chi_max)
+and the integral bounds are computed at configuration. The integral state restarts at zero on every leg.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from autopilot.arith import Arith, asin_approx, clamp_sym, sin_cos_approx
+
+LOS_ILOS = 1
+LOS_ALOS = 2
+LOS_NAMES = {LOS_ILOS: "ILOS", LOS_ALOS: "ALOS"}
+
+# atan(x) ~ x * (a1 + a3 x^2 + a5 x^4 + a7 x^6 + a9 x^8) on [-1, 1]: Abramowitz and Stegun, Handbook of
+# Mathematical Functions, formula 4.4.49 (|error| <= 1e-5).
+ATAN_COEFFS = (0.9998660, -0.3302995, 0.1801410, -0.0851330, 0.0208351)
+CHI_MAX_LIMIT_DEG = 45.0
+
+
+@dataclass(frozen=True)
+class LosParams:
+    """Constants of the LOS law, in the numbers of `ar`."""
+
+    ar: Arith
+    variant: int          # LOS_ILOS or LOS_ALOS
+    inv_delta_per_m: Any  # 1 / look-ahead distance
+    ratio_max: Any        # tan(chi_max) (<= 1)
+    sigma: Any            # ILOS: weight of y_int in the LOS argument (-)
+    gamma: Any            # ALOS: adaptation gain, rad/(m*s)
+    integ_max: Any        # ILOS |y_int| bound (m); ALOS |beta_hat| bound (rad)
+    dt_s: Any
+    crab: bool            # GUID_CUR_FF: heading about the commanded course in the observer's current
+    atan_coeffs: tuple
+
+
+@dataclass(frozen=True)
+class LosState:
+    integ: Any  # ILOS y_int (m) or ALOS beta_hat (rad)
+
+
+@dataclass(frozen=True)
+class LosInfo:
+    chi_rad: Any      # commanded course offset from the leg course (+ = left of it, toward the track from the right)
+    crab_rad: Any     # heading minus commanded course
+    integ: Any
+    saturated: bool   # the LOS ratio was clamped at tan(chi_max)
+
+
+def make_los_params(ar: Arith, variant: int, lookahead_m: float, chi_max_deg: float, ki: float,
+                    integ_limit: float, dt_s: float, crab: bool) -> LosParams:
+    """Config time. ki is sigma (ILOS, -) or gamma (ALOS, rad/(m s)); integ_limit is the |y_int| bound in m
+    (ILOS) or the |beta_hat| bound in deg (ALOS)."""
+    if variant not in LOS_NAMES:
+        raise ValueError(f"LOS variant {variant!r}: expected {LOS_ILOS} (ILOS) or {LOS_ALOS} (ALOS)")
+    if not (lookahead_m > 0.0 and 0.0 < chi_max_deg <= CHI_MAX_LIMIT_DEG and dt_s > 0.0 and ki >= 0.0):
+        raise ValueError("LOS: lookahead_m > 0, 0 < chi_max_deg <= 45, dt_s > 0 and ki >= 0 required")
+    ratio_max = math.tan(math.radians(chi_max_deg))
+    if variant == LOS_ILOS:
+        bound = min(integ_limit, lookahead_m * ratio_max / ki) if ki > 0.0 else 0.0
+    else:
+        bound = math.radians(integ_limit) if ki > 0.0 else 0.0
+    return LosParams(ar=ar, variant=variant, inv_delta_per_m=ar.num(1.0 / lookahead_m),
+                     ratio_max=ar.num(min(ratio_max, 1.0)), sigma=ar.num(ki if variant == LOS_ILOS else 0.0),
+                     gamma=ar.num(ki if variant == LOS_ALOS else 0.0), integ_max=ar.num(bound), dt_s=ar.num(dt_s),
+                     crab=bool(crab), atan_coeffs=ar.vec(ATAN_COEFFS))
+
+
+def initial_los_state(p: LosParams) -> LosState:
+    return LosState(integ=p.ar.zero)
+
+
+def atan_unit(p: LosParams, x):
+    """atan(x) for |x| <= 1 (multiply and add only)."""
+    x2 = x * x
+    c = p.atan_coeffs
+    return x * (c[0] + x2 * (c[1] + x2 * (c[2] + x2 * (c[3] + x2 * c[4]))))
+
+
+def los_step(p: LosParams, s: LosState, d1_m, current_along_m_s, current_right_m_s, u_m_s, inv_u_s_m):
+    """One frame. current_along/right: the observer's current on the leg's t and r (m/s); u_m_s and
+    inv_u_s_m: the leg's speed command and its inverse (0 for no crab). Returns (psi_corr_rad, state, info)
+    with psi_com = psi0 - psi_corr."""
+    ar = p.ar
+    if p.variant == LOS_ILOS:
+        x, saturated = clamp_sym((d1_m + p.sigma * s.integ) * p.inv_delta_per_m, p.ratio_max)
+        chi = atan_unit(p, x)
+        _, cos_chi = sin_cos_approx(ar, chi)
+        integ, _ = clamp_sym(s.integ + u_m_s * cos_chi * cos_chi * d1_m * p.inv_delta_per_m * p.dt_s, p.integ_max)
+    else:
+        x, saturated = clamp_sym(d1_m * p.inv_delta_per_m, p.ratio_max)
+        chi_los = atan_unit(p, x)
+        _, cos_los = sin_cos_approx(ar, chi_los)
+        integ, _ = clamp_sym(s.integ + p.gamma * cos_los * d1_m * p.dt_s, p.integ_max)
+        chi = chi_los + integ
+    if p.crab:
+        sin_chi, cos_chi = sin_cos_approx(ar, chi)
+        across = sin_chi * current_along_m_s + cos_chi * current_right_m_s
+        crab, _ = asin_approx(ar, -across * inv_u_s_m)
+    else:
+        crab = ar.zero
+    return chi - crab, LosState(integ=integ), LosInfo(chi_rad=chi, crab_rad=crab, integ=integ, saturated=saturated)
