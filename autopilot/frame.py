@@ -35,6 +35,7 @@ from autopilot.guidance import (MODE_NAMES, GuidanceParams, GuidanceState, guida
                                 make_guidance_params)
 from autopilot.los_guidance import LosParams, LosState, initial_los_state, los_step, make_los_params
 from autopilot.mission import Mission
+from autopilot.mission_checks import mission_findings, refusals
 from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP_TURN_PASS_BY, ParamSet
 from autopilot.records import ActuatorCommand, NavInput
 from autopilot.smc import (PitchSmcState, SmcParams, initial_pitch_state, make_smc_params, smc_heading_step,
@@ -48,6 +49,10 @@ from autopilot.waypoints import SequencerParams, SequencerState, initial_sequenc
 _NAV_FIELDS = ("north_m", "east_m", "depth_m", "roll_rad", "pitch_rad", "heading_rad",
                "u_m_s", "v_m_s", "w_m_s", "p_rad_s", "q_rad_s", "r_rad_s")
 _HEADING_ABS_MAX = 3.0 * math.pi
+
+
+class MissionNotFlyable(ValueError):
+    """A mission the feasibility checks refuse (autopilot/mission_checks.py); the message names the items."""
 
 
 class NavInputError(ValueError):
@@ -160,6 +165,9 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
             i_limit_rad=rad(p[f"GUID_{plane}_IMAX_DEG"]), dt_s=dt_s, bump_tau_s=p["GUID_BUMP_TAU_S"])
 
     gh, gp = gains.heading, gains.pitch
+    refused = refusals(mission_findings(mission, p))
+    if refused:
+        raise MissionNotFlyable("; ".join(f.text for f in refused))
     extras = build_guidance_extras(ar, mission, p, dt_s)
     return FrameConfig(
         arith=ar.name, ar=ar, mission=mission, params=params, gains=gains,
@@ -224,6 +232,12 @@ def legs_within_capture_radius(mission: Mission, params: ParamSet) -> list[tuple
         if length <= radius:
             short.append((i, length))
     return short
+
+
+def mission_warnings(mission: Mission, params: ParamSet) -> list[str]:
+    """The WARN lines of the feasibility checks (clamped speeds, turns that overshoot, radii the turn cannot
+    keep, legs inside their sphere), for the edges to log and send as STATUSTEXT."""
+    return [f.text for f in mission_findings(mission, params) if f.severity != "refuse"]
 
 
 def describe_short_legs(short: list[tuple[int, float]], radius_m: float) -> str:

@@ -13,8 +13,8 @@ and a current term (linear in the observer's estimate c, coefficients per leg): 
 during the turn, T = |delta| R / (U * WP_TURN_SPD_RAT), moved onto this leg, plus the lag over the ground, plus
 dL/d(delta) times (crab out - crab in), the heading change the crabs add to the course change. Or
 inside the waypoint's acceptance sphere: NAV_WAYPOINT param2, or automatic = the closest approach of the turn
-arc, R (1 / cos(delta / 2) - 1), plus WP_ACC_MARGIN_M; the sphere grows by the current's forward shift of the
-wheel-over point. L_max keeps the wheel-over point after the roll-out of the previous turn onto the leg. Pass-through (0): the sphere WP_RADIUS_M (or param2) and
+arc, R (1 / cos(delta / 2) - 1) (sqrt(L^2 + R^2) - R when L_wo is clamped), plus WP_ACC_MARGIN_M, at most
+L_wo; the sphere grows by the current's forward shift of the wheel-over point, never beyond it. L_max keeps the wheel-over point after the roll-out of the previous turn onto the leg. Pass-through (0): the sphere WP_RADIUS_M (or param2) and
 the plane through B, by WP_CAPTURE, as the paper's bench flew it.
 Waypoint 0 is the start of the first leg and is never "reached"; leg i ends at waypoint i + 1. At most one
 waypoint is captured per frame. Capturing the last waypoint sets `mission_complete`: the frame then holds
@@ -155,10 +155,13 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         # the wheel-over point must lie after the roll-out of the previous turn onto this leg
         wo_max = max(0.5 * h_in, h_in - prev_rollout_m)
         wo_used = min(wo, wo_max)
-        radius = given if given > 0.0 else closest + margin
+        if wo_used < wo:   # clamped: the arc starts later and passes nearer (sqrt(L^2 + R^2) - R)
+            closest = math.hypot(max(wo_used - lag, 0.0), r_turn) - r_turn
+        radius = given if given > 0.0 else min(closest + margin, wo_used)
         overshoot = _arc_overshoot_m(r_turn, wo_used - lag, turn)
         # d L / d delta = R / (2 cos^2(delta/2)), signed: a crab that adds to the turn makes it longer
-        k_dpsi = math.copysign(r_turn / (2.0 * math.cos(half) ** 2), turn) if half < TURN_HALF_ANGLE_MAX_RAD else 0.0
+        # (capped at 2 R per rad, its value at 120 deg: beyond, the linear term would swamp the rest)
+        k_dpsi = math.copysign(min(r_turn / (2.0 * math.cos(half) ** 2), 2.0 * r_turn), turn)
         plans.append(TurnPlan(math.degrees(turn), wo_used, k_n, k_e, wo_max, radius, closest, overshoot,
                               k_dpsi, rn, re))
         prev_rollout_m = r_turn * math.tan(half)
@@ -232,6 +235,8 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
         else:
             wo = wheel_over_m(p.ar, sw, current_n_m_s, current_e_m_s, crab_change_rad)
             radius = sw.radius_m + (wo - sw.wo_m if wo > sw.wo_m else p.ar.zero)
+            if radius > wo and sw.radius_m <= sw.wo_m:   # never ahead of the wheel-over point on the track
+                radius = sw.radius_m if sw.radius_m > wo else wo
         by_sphere = _inside(radius, radius * radius, leg, north_m, east_m, depth_m)
         by_plane = errors.along_m >= leg.length_m - wo
     else:

@@ -88,7 +88,10 @@ def score_mission(truth: dict, frames: dict, waypoints_ned, turn_plans, speeds_m
         plan = turn_plans[k]
         shift = 0.0
         if plan.turn_deg:
-            shift = max(0.0, true_wheel_over_m(plan, current_n_m_s, current_e_m_s, speeds_m_s[k]) - plan.wheel_over_m)
+            wo = true_wheel_over_m(plan, current_n_m_s, current_e_m_s, speeds_m_s[k])
+            shift = max(0.0, wo - plan.wheel_over_m)
+            if plan.accept_radius_m <= plan.wheel_over_m:
+                shift = max(0.0, min(plan.accept_radius_m + shift, wo) - plan.accept_radius_m)
         row["accept_radius_m"] = plan.accept_radius_m + shift   # the sphere grows with the wheel-over shift
         row["passed"] = bool(row["closest_m"] <= row["accept_radius_m"])
         if not row["flown"]:

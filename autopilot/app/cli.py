@@ -303,6 +303,9 @@ def _serve(args, cfg, home, link, gcs_link, stop) -> int:
         short = legs_within_capture_radius(cfg.mission, cfg.params)
         if short:
             logging.getLogger(PROG).warning(describe_short_legs(short, cfg.params["WP_RADIUS_M"]))
+        from autopilot.frame import mission_warnings
+        for text in mission_warnings(cfg.mission, cfg.params):
+            logging.getLogger(PROG).warning("mission: %s", text)
         reason = edge.run(stop, duration_s=args.duration_s, exit_on_complete=args.exit_on_complete,
                           exit_when_sim_stops=args.exit_when_sim_stops)
         extra["stop_reason"] = reason

@@ -38,7 +38,8 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from autopilot.frame import FrameConfig, build_frame_config, describe_short_legs, legs_within_capture_radius
+from autopilot.frame import (FrameConfig, build_frame_config, describe_short_legs, legs_within_capture_radius,
+                             mission_warnings)
 from firmware_iface.gcs_common import SEVERITY_ERROR, SEVERITY_NOTICE, SEVERITY_WARNING
 from firmware_iface.gcs_param_file import format_param_file
 
@@ -227,6 +228,9 @@ class GcsBridge:
             self.counters["short_leg_warnings"] += 1
             text = describe_short_legs(short, cfg.params["WP_RADIUS_M"])
             log.warning(text)
+            self.service.statustext(SEVERITY_WARNING, text)
+        for text in mission_warnings(cfg.mission, cfg.params):   # feasibility (autopilot/mission_checks.py)
+            log.warning("mission: %s", text)
             self.service.statustext(SEVERITY_WARNING, text)
 
     def _steer(self, leg: int) -> None:

@@ -1,0 +1,116 @@
+"""The LOS heading law (ILOS / ALOS about the course over the ground): tables of input -> expected output,
+and the same law in Q16.16 within a few LSB-derived millirad of the float law."""
+import math
+
+import pytest
+
+from autopilot.arith import get_arith
+from autopilot.los_guidance import (LOS_ALOS, LOS_ILOS, atan_unit, initial_los_state, los_step, make_los_params)
+
+
+def params(arith="float", variant=LOS_ILOS, lookahead=20.0, chi_deg=45.0, ki=0.0, imax=20.0, crab=True):
+    return make_los_params(get_arith(arith), variant, lookahead, chi_deg, ki, imax, 0.5, crab)
+
+
+def step(p, d1, c_along=0.0, c_right=0.0, u=1.5, state=None):
+    ar = p.ar
+    s = initial_los_state(p) if state is None else state
+    corr, s, info = los_step(p, s, ar.num(d1), ar.num(c_along), ar.num(c_right), ar.num(u), ar.num(1.0 / u))
+    return ar.to_float(corr), s, info
+
+
+@pytest.mark.parametrize("d1, expected_deg", [
+    (0.0, 0.0), (20.0, 45.0), (-20.0, -45.0), (10.0, math.degrees(math.atan(0.5))), (200.0, 45.0), (-1e3, -45.0)])
+def test_still_water_closing_course_is_atan_of_error_over_lookahead_bounded_at_chi_max(d1, expected_deg):
+    corr, _, info = step(params(), d1)
+    assert math.degrees(corr) == pytest.approx(expected_deg, abs=1e-3)
+    assert info.saturated == (abs(d1) >= 20.0)
+
+
+def test_a_smaller_chi_max_bounds_the_closing_course():
+    corr, _, _ = step(params(chi_deg=30.0), 100.0)
+    assert math.degrees(corr) == pytest.approx(30.0, abs=1e-3)
+
+
+@pytest.mark.parametrize("c_right", [0.3, 0.77, -0.5])
+def test_on_the_track_the_heading_holds_the_crab_that_cancels_the_current_across(c_right):
+    corr, _, info = step(params(), 0.0, c_along=0.2, c_right=c_right)
+    # psi_com = psi0 - corr: heading offset = asin(-c_right / U)
+    assert -corr == pytest.approx(math.asin(max(-0.7, min(0.7, -c_right / 1.5))), abs=1e-3)
+    assert info.chi_rad == 0.0
+
+
+def test_closing_the_crab_is_computed_for_the_commanded_course_not_the_track():
+    # 1.03 m/s across the track pushing right, vehicle 40 m right: course 45 deg left of the track
+    c_right, u = 1.03, 1.5
+    corr, _, info = step(params(), 40.0, c_along=0.0, c_right=c_right, u=u)
+    chi = math.radians(45.0)
+    across_course = math.cos(chi) * c_right          # current on the commanded course's right normal
+    crab = math.asin(-across_course / u)
+    assert info.crab_rad == pytest.approx(crab, abs=1e-3)
+    assert corr == pytest.approx(chi - crab, abs=1e-3)
+    # the ground velocity then points along the commanded course, with progress along the track
+    heading_off = -corr
+    v_along = u * math.cos(heading_off)
+    v_right = u * math.sin(heading_off) + c_right
+    assert math.atan2(-v_right, v_along) == pytest.approx(chi, abs=2e-3) and v_along > 0.3
+
+
+def test_without_the_observer_there_is_no_crab_term():
+    corr, _, info = step(params(crab=False), 0.0, c_right=0.7)
+    assert corr == 0.0 and info.crab_rad == 0.0
+
+
+def test_ilos_integral_grows_with_a_steady_error_and_shifts_the_aim():
+    p = params(ki=0.5)
+    s = None
+    for _ in range(100):
+        corr, s, _ = step(p, 2.0, state=s)
+    assert s.integ > 0.0
+    assert corr > math.atan(2.0 / 20.0)           # the integral adds to the closing angle
+
+
+def test_ilos_integral_is_bounded():
+    p = params(ki=1.0, imax=5.0)
+    s = None
+    for _ in range(2000):
+        _, s, _ = step(p, 50.0, state=s)
+    assert s.integ == pytest.approx(5.0)
+
+
+def test_alos_adapts_its_crab_estimate_toward_the_error_and_stays_bounded():
+    p = params(variant=LOS_ALOS, ki=0.01, imax=10.0)
+    s = None
+    for _ in range(40):
+        _, s, _ = step(p, 3.0, state=s)
+    assert 0.0 < s.integ <= math.radians(10.0) + 1e-12
+    for _ in range(5000):
+        _, s, _ = step(p, 30.0, state=s)
+    assert s.integ == pytest.approx(math.radians(10.0))
+
+
+@pytest.mark.parametrize("x", [-1.0, -0.7, -0.3, 0.0, 0.2, 0.55, 0.9, 1.0])
+def test_atan_polynomial_is_within_2e5_rad_on_the_unit_interval(x):
+    assert atan_unit(params(), x) == pytest.approx(math.atan(x), abs=2e-5)
+
+
+def test_refuses_a_bad_configuration():
+    with pytest.raises(ValueError, match="LOS"):
+        params(variant=7)
+    with pytest.raises(ValueError, match="LOS"):
+        params(chi_deg=60.0)
+    with pytest.raises(ValueError, match="LOS"):
+        params(lookahead=0.0)
+
+
+@pytest.mark.parametrize("variant", [LOS_ILOS, LOS_ALOS])
+@pytest.mark.parametrize("d1, c_along, c_right", [(0.0, 0.0, 0.0), (3.5, 0.2, -0.4), (-25.0, -0.7, 0.7),
+                                                   (12.0, 0.5, 1.0), (-0.4, 0.0, 0.1)])
+def test_fixed_point_law_follows_the_float_law(variant, d1, c_along, c_right):
+    pf, pq = params("float", variant, ki=0.1), params("fixed", variant, ki=0.1)
+    sf = sq = None
+    for _ in range(20):
+        cf, sf, _ = step(pf, d1, c_along, c_right, state=sf)
+        cq, sq, _ = step(pq, d1, c_along, c_right, state=sq)
+        # polynomial evaluation and a few truncated products in Q16.16: well under a milliradian
+        assert cq == pytest.approx(cf, abs=1e-3)
