@@ -26,7 +26,8 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from autopilot.executive import Task
-from autopilot.frame import FrameConfig, frame_control, frame_guidance, initial_frame_state
+from autopilot.frame import FrameConfig, build_frame_config, frame_control, frame_guidance, initial_frame_state
+from autopilot.mission import Mission, MissionError, Waypoint
 from autopilot.guidance import initial_guidance_state
 from autopilot.waypoints import SequencerState
 from autopilot.records import NEUTRAL_STOP, ActuatorCommand, NavInput
@@ -67,6 +68,8 @@ class Firmware:
         self.armed = True
         self.disarmed_frames = 0
         self.reconfigurations = 0
+        self.uploaded_mission: Mission = cfg.mission   # what restart_from_waypoint re-flies
+        self.leg_offset = 0    # leg j of the config in force is leg j + leg_offset of uploaded_mission
 
     # ---- driver side (any time) ----
     def offer_input(self, nav: NavInput) -> None:
@@ -93,7 +96,39 @@ class Firmware:
         self._fs_timeout_us = int(cfg.params["FS_TIMEOUT_MS"]) * 1000
         if restart:
             self.state = initial_frame_state(cfg)
+            self.uploaded_mission = cfg.mission
+            self.leg_offset = 0
         self.reconfigurations += 1
+
+    def restart_from_waypoint(self, waypoint_index: int) -> None:
+        """Re-fly the uploaded mission from waypoint `waypoint_index` (a ground station's MISSION_START from
+        item waypoint_index + 1, e.g. after COMPLETE): a transit leg from where the vehicle is now to that
+        waypoint at the speed of the leg that ends there, then the mission's legs from it on. The sequencer
+        starts on the transit leg, so nothing behind the vehicle is "captured" at once. `leg_offset` maps the
+        new legs back to the uploaded mission's (the transit is the leg that ends at the waypoint).
+        ValueError (the reason) before the first sample, or for an index that is not a waypoint."""
+        mission = self.uploaded_mission
+        wps = mission.waypoints
+        if not 0 <= waypoint_index < len(wps):
+            raise ValueError(f"waypoint {waypoint_index} is not a waypoint of the mission (0..{len(wps) - 1})")
+        nav = self._latched
+        if nav is None:
+            raise ValueError("no navigation sample yet: the vehicle's position is unknown")
+        speeds = mission.leg_speeds_m_s(self.cfg.params["SPD_CRUISE_M_S"])
+        speed = speeds[waypoint_index - 1] if waypoint_index >= 1 else speeds[0]
+        here = Waypoint(nav.north_m, nav.east_m, max(nav.depth_m, 0.0), speed_m_s=speed)
+        rest = wps[waypoint_index:]
+        try:
+            new = Mission(waypoints=(here,) + rest)
+        except MissionError:
+            if len(rest) < 2:      # already at the last waypoint: nothing left to fly
+                raise ValueError(f"the vehicle is at waypoint {waypoint_index}, the last: nothing to re-fly") from None
+            new, waypoint_index = Mission(waypoints=(here,) + rest[1:]), waypoint_index + 1
+        cfg = build_frame_config(new, self.cfg.params, self.cfg.gains, arith=self.cfg.arith)
+        uploaded = self.uploaded_mission
+        self.reconfigure(cfg, restart=True)
+        self.uploaded_mission = uploaded
+        self.leg_offset = waypoint_index - 1
 
     def steer_to_leg(self, leg_index: int) -> None:
         """Make `leg_index` the active leg (a ground station's set-current): guidance starts it from a

@@ -85,11 +85,11 @@ PARAM_TABLE: tuple = (
     ParamDef("FS_TIMEOUT_MS", "ms", 200, 60000, 1500, "nav-input silence before the executive's failsafe",
              integer=True),
     # guidance for any mission (docs/guidance.md, "Line of sight" and "Turns"); appended, table order is the index
-    ParamDef("GUID_LAW", "enum", 0, 2, GUID_LAW_PAPER, "heading law: 0 paper multi-mode, 1 ILOS, 2 ALOS",
+    ParamDef("GUID_LAW", "enum", 0, 2, GUID_LAW_ILOS, "heading law: 0 paper multi-mode, 1 ILOS, 2 ALOS",
              integer=True),
     ParamDef("GUID_LOS_LA_M", "m", 2.0, 200.0, 20.0, "LOS look-ahead distance Delta"),
     ParamDef("GUID_LOS_CHI_DEG", "deg", 5.0, 45.0, 45.0, "LOS bound on the closing course angle"),
-    ParamDef("GUID_LOS_KI", "-", 0.0, 2.0, 0.2, "ILOS integral weight sigma (-) / ALOS gain gamma (rad/(m*s))"),
+    ParamDef("GUID_LOS_KI", "-", 0.0, 2.0, 0.0, "ILOS integral weight sigma (-) / ALOS gain gamma (rad/(m*s))"),
     ParamDef("GUID_LOS_IMAX", "m|deg", 0.0, 200.0, 20.0, "ILOS |y_int| bound (m) / ALOS |beta_hat| bound (deg)"),
     ParamDef("WP_TURN_MODE", "enum", 0, 1, WP_TURN_PASS_BY,
              "0 pass-through (sphere WP_RADIUS_M / plane), 1 pass-by (wheel-over)", integer=True),
@@ -106,7 +106,7 @@ PARAM_TABLE: tuple = (
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs
 # the larger gain and limit. `auv-hil run --param GUID_CUR_FF=0 --param GUID_H_KI=0.005 --param
 # GUID_H_IMAX_DEG=40` flies it; docs/guidance.md compares the two.
-PAPER_LAW_PARAMS = {"GUID_CUR_FF": 0, "GUID_H_KI": 0.005, "GUID_H_IMAX_DEG": 40.0}
+PAPER_LAW_PARAMS = {"GUID_LAW": GUID_LAW_PAPER, "GUID_CUR_FF": 0, "GUID_H_KI": 0.005, "GUID_H_IMAX_DEG": 40.0}
 
 PARAM_DEFS = {d.name: d for d in PARAM_TABLE}
 _INDEX = {d.name: i for i, d in enumerate(PARAM_TABLE)}

@@ -6,17 +6,20 @@ origin of its NED frame, given by the HIL contract / mission file at start-up. A
 checked for shape and otherwise ignored (as ArduPilot ignores it), so a ground station that plans with
 a different home cannot move the origin under the navigation; a note says so when they differ.
 
-Accepted for every item: command 16 (MAV_CMD_NAV_WAYPOINT), frames 0 GLOBAL, 3 GLOBAL_RELATIVE_ALT and
-their _INT variants 5, 6 (in either message: MISSION_ITEM_INT carries degE7, MISSION_ITEM float degrees).
-Relative frames: alt is metres above home, depth = -alt. Absolute frames: alt is metres on home's datum,
-depth = home alt - alt. For a waypoint: param1 (hold time) must be 0 (the sequencer does not loiter),
-autocontinue must be 1; param2..4 (acceptance radius, pass radius, yaw; QGC sends NaN for yaw) are not
-used: WP_RADIUS_M applies to every waypoint and the heading comes from the guidance.
+Accepted: command 16 (MAV_CMD_NAV_WAYPOINT) and 19 (NAV_LOITER_TIME) in frames 0 GLOBAL, 3 GLOBAL_RELATIVE_ALT
+and their _INT variants 5, 6 (in either message: MISSION_ITEM_INT carries degE7, MISSION_ITEM float degrees),
+and 178 (DO_CHANGE_SPEED, any frame, no position). Relative frames: alt is metres above home, depth = -alt.
+Absolute frames: alt is metres on home's datum, depth = home alt - alt. For a waypoint: param1 hold time (s,
+the vehicle circles), param2 acceptance radius (m, 0 = automatic from the turn); param3, param4 (pass radius,
+yaw; QGC sends NaN for yaw) are not used; autocontinue must be 1. NAV_LOITER_TIME: param1 = time. The rules are
+autopilot/mission_items.py's (the mission file reads the same). Item 0 (home) must be a NAV_WAYPOINT.
 Each refusal is an `ItemFault` with the MAV_MISSION_RESULT code a ground station expects and a text
 naming the item and the field.
 
 Download items are normalised: home in frame 0, waypoints in frame 3 with depth as negative relative
-altitude, param1..4 = 0 — what the vehicle will fly, whatever frame the upload used.
+altitude, param1 = hold / loiter time, param2 = the acceptance radius given (0 = automatic), param3..4 = 0, a
+DO_CHANGE_SPEED after each waypoint that sets a speed — what the vehicle will fly, whatever the upload used.
+A DO_CHANGE_SPEED is an item but not a waypoint, so item numbers past one are no longer waypoint + 1.
 """
 from __future__ import annotations
 
@@ -27,7 +30,8 @@ from dataclasses import dataclass
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.geo import GeoOrigin, geodetic_to_ned, ned_to_geodetic
-from autopilot.mission import MAX_OFFSET_M, Mission, MissionError
+from autopilot.mission import MAX_OFFSET_M, Mission, MissionError, Waypoint
+from autopilot.mission_items import CMD_DO_CHANGE_SPEED, CMD_NAV_LOITER_TIME, apply_speed_item, waypoint_extras
 from firmware_iface.gcs_common import enum_name
 
 CMD_NAV_WAYPOINT = mavlink.MAV_CMD_NAV_WAYPOINT
@@ -66,6 +70,15 @@ class WireItem:
 
 
 @dataclass(frozen=True, slots=True)
+class SpeedItem:
+    """A DO_CHANGE_SPEED in the upload's point list (not a waypoint): mission_from_points applies it."""
+
+    seq: int
+    param1: float
+    param2: float
+
+
+@dataclass(frozen=True, slots=True)
 class ItemFault:
     """Why an item or a mission is refused: the MISSION_ACK code and a text naming the bad thing."""
 
@@ -89,9 +102,10 @@ def _frame_text(frame: int) -> str:
 def _shape_fault(item: WireItem) -> ItemFault | None:
     """Checks shared by home and waypoints: command, frame, finite and in-range coordinates."""
     name = f"item {item.seq}"
-    if item.command != CMD_NAV_WAYPOINT:
+    if item.command not in (CMD_NAV_WAYPOINT, CMD_NAV_LOITER_TIME):
         return ItemFault(MISSION_UNSUPPORTED, f"{name}: command {item.command} ({enum_name('MAV_CMD', item.command)})"
-                                              f" not supported, only 16 NAV_WAYPOINT")
+                                              f" not supported, only 16 NAV_WAYPOINT, 19 NAV_LOITER_TIME, "
+                                              "178 DO_CHANGE_SPEED")
     if item.frame not in ACCEPTED_FRAMES:
         return ItemFault(MISSION_UNSUPPORTED_FRAME, f"{name}: {_frame_text(item.frame)} not supported, "
                                                     "only 0, 3, 5, 6 (global)")
@@ -108,6 +122,9 @@ def _shape_fault(item: WireItem) -> ItemFault | None:
 def check_home_item(item: WireItem, home: GeoOrigin) -> tuple[ItemFault | None, str | None]:
     """(fault, note) for an uploaded item 0: a fault refuses the upload; a note (position differs from
     the vehicle's home, which stays the origin) is for the operator."""
+    if item.command != CMD_NAV_WAYPOINT:
+        return ItemFault(MISSION_UNSUPPORTED, f"item {item.seq} (home): command {item.command} not supported, "
+                                              "only 16 NAV_WAYPOINT"), None
     fault = _shape_fault(item)
     if fault is not None:
         return fault, None
@@ -118,15 +135,24 @@ def check_home_item(item: WireItem, home: GeoOrigin) -> tuple[ItemFault | None, 
     return None, None
 
 
-def waypoint_from_item(item: WireItem, home: GeoOrigin) -> tuple[tuple | None, ItemFault | None]:
-    """((north_m, east_m, depth_m), None) for an acceptable waypoint item (seq >= 1), else (None, fault)."""
+def waypoint_from_item(item: WireItem, home: GeoOrigin) -> tuple[object | None, ItemFault | None]:
+    """(Waypoint, None) for an acceptable waypoint item (seq >= 1), (SpeedItem, None) for a DO_CHANGE_SPEED,
+    else (None, fault). mission_from_points takes the list of both."""
+    name = f"item {item.seq}"
+    if item.command == CMD_DO_CHANGE_SPEED:
+        try:
+            apply_speed_item([], item.param1, item.param2)
+        except MissionError as exc:
+            return None, ItemFault(MISSION_INVALID, f"{name}: {exc}")
+        return SpeedItem(item.seq, item.param1, item.param2), None
     fault = _shape_fault(item)
     if fault is not None:
         return None, fault
-    name = f"item {item.seq}"
-    if item.param1 != 0.0:
-        return None, ItemFault(MISSION_INVALID_PARAM1, f"{name}: param1 (hold time) {item.param1!r} s not "
-                                                       "supported, must be 0")
+    try:
+        extras = waypoint_extras(item.command, item.param1, item.param2)
+    except MissionError as exc:
+        code = MISSION_INVALID_PARAM1 if "param1" in str(exc) else mavlink.MAV_MISSION_INVALID_PARAM2
+        return None, ItemFault(code, f"{name}: {exc}")
     if item.autocontinue != 1:
         return None, ItemFault(MISSION_INVALID, f"{name}: autocontinue {item.autocontinue} not supported, must be 1")
     alt_on_datum_m = item.alt_m + home.alt_m if item.frame in RELATIVE_FRAMES else item.alt_m
@@ -140,14 +166,25 @@ def waypoint_from_item(item: WireItem, home: GeoOrigin) -> tuple[tuple | None, I
                                                   "(altitude must be <= 0 relative to home)")
     if depth > MAX_OFFSET_M:
         return None, ItemFault(MISSION_INVALID_Z, f"{name}: depth {depth:.0f} m beyond {MAX_OFFSET_M:.0f} m")
-    return (north, east, depth), None
+    return Waypoint(north, east, depth, **extras), None
 
 
 def mission_from_points(points: list) -> tuple[Mission | None, ItemFault | None]:
-    """The validated Mission for the waypoints of items 1..N, or the fault (zero-length or too steep
-    legs, too few waypoints) as MAV_MISSION_INVALID, its text in item numbers."""
+    """The validated Mission for the waypoints of items 1..N (with the DO_CHANGE_SPEED items among them), or
+    the fault (zero-length or too steep legs, too few waypoints) as MAV_MISSION_INVALID, its text in item
+    numbers (exact when no DO_CHANGE_SPEED precedes the waypoint named)."""
+    waypoints, pending = [], None
+    for p in points:
+        if isinstance(p, SpeedItem):
+            waypoints, pending = apply_speed_item(waypoints, p.param1, p.param2, pending)
+            continue
+        if pending is not None:
+            p = Waypoint(*p) if not isinstance(p, Waypoint) else p
+            p = Waypoint(p.north_m, p.east_m, p.depth_m, p.accept_radius_m, pending, p.loiter_s)
+            pending = None
+        waypoints.append(p)
     try:
-        return Mission.from_points(points), None
+        return Mission.from_points(waypoints), None
     except MissionError as exc:
         return None, ItemFault(MISSION_INVALID, _in_items(str(exc)))
 
@@ -170,11 +207,17 @@ def items_of_mission(mission: Mission | None, home: GeoOrigin) -> tuple:
     items = [home_item(home)]
     if mission is None:
         return tuple(items)
-    for seq, wp in enumerate(mission.waypoints, start=1):
+    for wp in mission.waypoints:
         lat, lon, alt = ned_to_geodetic(home, wp.north_m, wp.east_m, wp.depth_m)
-        items.append(WireItem(seq=seq, frame=mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, command=CMD_NAV_WAYPOINT,
-                              current=0, autocontinue=1, param1=0.0, param2=0.0, param3=0.0, param4=0.0,
-                              lat_deg=lat, lon_deg=lon, alt_m=alt - home.alt_m))
+        command = CMD_NAV_LOITER_TIME if wp.loiter_s > 0.0 else CMD_NAV_WAYPOINT
+        items.append(WireItem(seq=len(items), frame=mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, command=command,
+                              current=0, autocontinue=1, param1=wp.loiter_s,
+                              param2=wp.accept_radius_m if command == CMD_NAV_WAYPOINT else 0.0, param3=0.0,
+                              param4=0.0, lat_deg=lat, lon_deg=lon, alt_m=alt - home.alt_m))
+        if wp.speed_m_s > 0.0:
+            items.append(WireItem(seq=len(items), frame=mavlink.MAV_FRAME_MISSION, command=CMD_DO_CHANGE_SPEED,
+                                  current=0, autocontinue=1, param1=1.0, param2=wp.speed_m_s, param3=-1.0,
+                                  param4=0.0, lat_deg=0.0, lon_deg=0.0, alt_m=0.0))
     return tuple(items)
 
 

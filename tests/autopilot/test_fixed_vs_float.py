@@ -217,7 +217,7 @@ def scenario(draw):
 
 def configs(mission, gains, func):
     # pass-through capture: near_a_discontinuity knows its sphere and plane (pass-by: tests/autopilot/test_turns.py)
-    params = ParamSet.default().with_values({"SMC_FUNC": func, "WP_TURN_MODE": 0})
+    params = ParamSet.default().with_values({"SMC_FUNC": func, "WP_TURN_MODE": 0, "MAX_DEPTH": 6000.0})
     return (build_frame_config(mission, params, gains, "float"), build_frame_config(mission, params, gains, "fixed"))
 
 

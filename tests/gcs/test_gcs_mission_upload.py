@@ -81,7 +81,7 @@ def _local_frame(items):
 
 
 def _hold_time(items):
-    items[2] = waypoint_item(2, (300.0, 0.0, 30.0), param1=5.0)
+    items[2] = waypoint_item(2, (300.0, 0.0, 30.0), param1=-5.0)    # a negative hold (a hold is flown)
 
 
 def _no_autocontinue(items):
