@@ -11,6 +11,7 @@ COMMANDS = {
     "report": ("hil_sim.commands.report", "PNG plots of run folders in the manner of the paper's Figs. 4-10"),
     "demo": ("hil_sim.commands.demo", "the reference mission through the two-process UDP HIL bench, with plots"),
     "bench": ("hil_sim.commands.bench", "run a benchmark (plant, timing, hil) and print its figures"),
+    "campaign": ("hil_sim.commands.campaign", "fly every case of a campaign spec (currents, speeds, model error...)"),
 }
 
 

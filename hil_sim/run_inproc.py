@@ -64,8 +64,9 @@ class RunRecord:
     link_stats: dict
 
 
-def build_plant(scenario: Scenario):
-    vehicle = load_vehicle(scenario.vehicle)
+def build_plant(scenario: Scenario, vehicle=None):
+    """The scenario's plant at its start state; `vehicle` (a Vehicle) replaces the scenario's vehicle file."""
+    vehicle = load_vehicle(scenario.vehicle) if vehicle is None else vehicle
     current = OceanCurrent(speed_m_s=scenario.current_speed_m_s, toward_rad=scenario.current_toward_rad,
                            vertical_m_s=scenario.current_vertical_m_s)
     plant = Plant(vehicle, current=current, dt_s=PLANT_DT_S)
@@ -78,10 +79,22 @@ def load_mission(scenario: Scenario):
     return parse_qgc_wpl(scenario.mission_path.read_text())
 
 
-def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> RunRecord:
-    """Fly the scenario closed-loop in this process; stops when the mission completes or at the time limit."""
+class WallLimitExceeded(TimeoutError):
+    """run_inproc passed its wall_limit_s."""
+
+
+def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup(), *, vehicle=None,
+               truth_log=None, wall_limit_s: float | None = None) -> RunRecord:
+    """Fly the scenario closed-loop in this process; stops when the mission completes or at the time limit.
+
+    vehicle: a Vehicle to fly instead of the scenario's vehicle file (e.g. one with perturbed coefficients).
+    truth_log: a factory `capacity_rows -> log` whose log has `append_plant(plant)` (called after every
+    step instead of appending a full snapshot), for callers that keep only what they score.
+    wall_limit_s: raise WallLimitExceeded when the run has taken longer than this on the wall clock.
+    """
     wall_start = time.perf_counter()
-    vehicle, plant = build_plant(scenario)
+    deadline = None if wall_limit_s is None else wall_start + wall_limit_s
+    vehicle, plant = build_plant(scenario, vehicle)
     mission_file = load_mission(scenario)
     params = setup.params(scenario)
     cfg = build_frame_config(mission_file.mission, params, setup.gains, arith=setup.arith)
@@ -97,11 +110,23 @@ def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> 
     executive = Executive(firmware.task_table(), clock, perf, period_ns=cfg.frame_period_us * 1000, t0_ns=0)
     steps_per_frame = cfg.frame_period_us // PLANT_DT_US
     max_steps = int(round(scenario.time_limit_s / PLANT_DT_S))
-    truth = TruthLog(max_steps + 1)
-    truth.append(plant.snapshot())
+    if truth_log is None:
+        truth = TruthLog(max_steps + 1)
+
+        def record_truth():
+            truth.append(plant.snapshot())
+    else:
+        truth = truth_log(max_steps + 1)
+
+        def record_truth():
+            truth.append_plant(plant)
+    record_truth()
     complete = False
     for step in range(max_steps):
         if step % steps_per_frame == 0:
+            if deadline is not None and time.perf_counter() > deadline:
+                raise WallLimitExceeded(f"the run passed its wall-clock limit of {wall_limit_s:g} s "
+                                        f"at {plant.step_index * PLANT_DT_S:.1f} s of simulated time")
             snap = plant.snapshot()
             firmware.offer_input(sensors.measure(snap))
             clock.set_time_ns(snap.t_us * 1000)
@@ -115,7 +140,7 @@ def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> 
                     complete = True
                     break
         plant.step()
-        truth.append(plant.snapshot())
+        record_truth()
     sim_time_s = plant.step_index * PLANT_DT_S
     return RunRecord(
         scenario=scenario, setup=setup, link="inproc",
