@@ -117,9 +117,14 @@ def _mission_waypoints(spec: CampaignSpec, path: Path, key: str):
 
 @functools.lru_cache(maxsize=64)
 def mission_leg_count(mission_path: str) -> int:
+    """Legs of a mission file (0 if it cannot be read: its case will record the error when it flies)."""
+    from autopilot.mission import MissionError
     from autopilot.mission_file import parse_qgc_wpl
 
-    return len(parse_qgc_wpl(Path(mission_path).read_text()).mission.waypoints) - 1
+    try:
+        return len(parse_qgc_wpl(Path(mission_path).read_text()).mission.waypoints) - 1
+    except (OSError, UnicodeDecodeError, MissionError):
+        return 0
 
 
 def derived_start(waypoints, offset_m: float, depth_m: float) -> tuple[float, float, float, float]:
