@@ -84,8 +84,10 @@ def _digest(data: dict, purpose: str) -> bytes:
 
 
 def case_identity(definition: dict) -> tuple[str, int]:
-    """(case id, case seed) from a case's defining values."""
-    return _digest(definition, "case").hex()[:10], int.from_bytes(_digest(definition, "seed")[:7], "big")
+    """(case id, case seed) from a case's defining values. The link is part of the id but not of the seed,
+    so a case flown over UDP draws the same model error and noise as the same case in process."""
+    seed_part = {k: v for k, v in definition.items() if k != "link"}
+    return _digest(definition, "case").hex()[:10], int.from_bytes(_digest(seed_part, "seed")[:7], "big")
 
 
 def resolve_scenario_ref(spec: CampaignSpec) -> str:

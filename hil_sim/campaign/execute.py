@@ -122,11 +122,11 @@ def run_case(case: Case, run_dir: str | None = None, wall_limit_s: float | None 
     start = time.perf_counter()
     out = {"case": case.case, "status": "ok", "error": ""}
     try:
-        if case.link == "udp":
-            folder = Path(run_dir) if run_dir else Path(tempfile.mkdtemp(prefix=f"campaign-{case.case}-"))
-            record = fly_udp(case, folder, wall_limit_s)
-        else:
-            record = fly_inproc(case, keep_full_truth=run_dir is not None, wall_limit_s=wall_limit_s)
+        with tempfile.TemporaryDirectory(prefix=f"campaign-{case.case}-") as scratch:
+            if case.link == "udp":
+                record = fly_udp(case, Path(run_dir or scratch), wall_limit_s)
+            else:
+                record = fly_inproc(case, keep_full_truth=run_dir is not None, wall_limit_s=wall_limit_s)
         metrics = write_run_folder(record, Path(run_dir)) if run_dir else build_metrics(record)
         out.update(result_from_metrics(metrics))
         north, east, depth = (record.truth.column(n)[::TRACK_EVERY_STEPS] for n in ("north_m", "east_m", "depth_m"))

@@ -8,6 +8,7 @@ BENCHMARKS = {
     "plant": "µs per RK4 step of the full 6-DOF model, and steps per second",
     "timing": "the 2 Hz executive: release jitter, overruns, skips, frame compute",
     "hil": "real-time factor of a lockstep two-process HIL run over UDP",
+    "campaign": "campaign throughput (cases/min) serial and on a process pool, and where a case's time goes",
 }
 
 
