@@ -51,9 +51,12 @@ def pool_cases(cases: Sequence[Case], workers: int, wall_limit_s: float | None) 
                 yield case, _result(case, future)
         clean = True
     finally:
-        executor.shutdown(wait=clean, cancel_futures=True)
-        if not clean:
-            for process in list(getattr(executor, "_processes", {}).values()):
+        if clean:
+            executor.shutdown(wait=True)
+        else:       # interrupted: drop the queued cases and end the running ones now
+            processes = list((getattr(executor, "_processes", None) or {}).values())
+            executor.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
                 process.terminate()
 
 
