@@ -30,6 +30,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--gcs", default="none", metavar="URL",
                         help="udp / pty: the autopilot's ground-station link, e.g. udpout:127.0.0.1:14550 for "
                              "QGroundControl or MAVProxy (default none)")
+    parser.add_argument("--current-kn", type=float, metavar="KN", help="override the scenario's current speed (knots)")
+    parser.add_argument("--current-toward-deg", type=float, metavar="DEG",
+                        help="override the direction the scenario's current flows toward (degrees)")
     parser.add_argument("--json", action="store_true", help="print metrics.json instead of the summary")
 
 
@@ -45,6 +48,24 @@ def parse_param_overrides(items) -> tuple[tuple[str, float], ...]:
             number = value
         out.append((name.strip(), number))
     return tuple(out)
+
+
+def _with_current(scenario, current_kn, toward_deg):
+    """The scenario with --current-kn / --current-toward-deg applied (CommandLineError naming a bad value)."""
+    import dataclasses
+    import math
+
+    from hil_sim.scenario import KNOT_M_S
+
+    if current_kn is not None:
+        if not (math.isfinite(current_kn) and 0 <= current_kn <= 10):
+            raise CommandLineError(f"--current-kn {current_kn}: must be from 0 to 10 knots")
+        scenario = dataclasses.replace(scenario, current_speed_m_s=current_kn * KNOT_M_S)
+    if toward_deg is not None:
+        if not math.isfinite(toward_deg):
+            raise CommandLineError(f"--current-toward-deg {toward_deg}: must be a finite number of degrees")
+        scenario = dataclasses.replace(scenario, current_toward_rad=math.radians(toward_deg))
+    return scenario
 
 
 def check_run_inputs(scenario, gains: str, out: Path) -> None:
@@ -120,6 +141,7 @@ def run(args: argparse.Namespace) -> int:
         scenario = load_scenario(args.scenario)
         if args.duration_s is not None:
             scenario = dataclasses.replace(scenario, time_limit_s=args.duration_s)
+        scenario = _with_current(scenario, args.current_kn, args.current_toward_deg)
         setup = AutopilotSetup(gains=args.gains, arith=args.arith, param_overrides=parse_param_overrides(args.param))
         setup.params(scenario)
     except (ScenarioError, ParamError) as exc:
