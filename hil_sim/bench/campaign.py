@@ -3,6 +3,8 @@
 Runs the first --cases cases of a spec (default the shipped robustness spec) once per worker count in
 --workers (default 1 and the core count), each into a fresh folder, and prints wall time, cases per
 minute and the speed-up over the first count; the results must be the same for every count (checked).
+CPU seconds per case (process time of the serial run) give a figure that the machine's other load does not
+inflate: cores x 60 / cpu_s is what idle cores would run.
 --profile adds a cProfile of one case, its own time grouped by part: plant (RK4 and forces), truth log,
 firmware (autopilot), metrics, the rest. The goal is 100 cases/min on 2 cores.
 """
@@ -86,9 +88,11 @@ def run(args: argparse.Namespace) -> int:
                                    plots=False, progress=_quiet(len(cases)))
             rows = [{k: v for k, v in r.items() if k not in MACHINE_COLUMNS} for r in read_rows(out / "results.csv")]
             reference = rows if reference is None else reference
+            cpu = [float(r["cpu_s"]) for r in read_rows(out / "results.csv") if r["cpu_s"]]
             runs.append({"workers": n, "wall_s": figures["wall_s"], "cases_per_min": figures["cases_per_min"],
                          "same_results": rows == reference, "errors": figures["errors"] + figures["timeouts"],
-                         "sim_s_total": round(sum(float(r["sim_time_s"] or 0) for r in rows), 1)})
+                         "sim_s_total": round(sum(float(r["sim_time_s"] or 0) for r in rows), 1),
+                         "cpu_s_per_case": round(sum(cpu) / len(cpu), 3) if cpu else None})
     base = runs[0]["wall_s"]
     for r in runs:
         r["speedup"] = round(base / r["wall_s"], 2) if r["wall_s"] > 0 else None
@@ -105,6 +109,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"  workers {r['workers']}: {r['wall_s']:.1f} s wall, {r['cases_per_min']:.1f} cases/min, "
                   f"speed-up {r['speedup']}x, {r['sim_s_total']:.0f} s simulated, "
                   f"results {'identical' if r['same_results'] else 'DIFFER'}")
+        cpu = runs[0]["cpu_s_per_case"]
+        if cpu:
+            print(f"  CPU time per case {cpu:.2f} s (serial run; the load does not inflate it): "
+                  f"{cores} idle cores would run about {cores * 60.0 / cpu:.0f} cases/min")
         best = max(r["cases_per_min"] for r in runs)
         print(f"  goal {GOAL_CASES_PER_MIN:.0f} cases/min: best here {best:.1f} ({best / GOAL_CASES_PER_MIN:.0%})")
         if args.profile:

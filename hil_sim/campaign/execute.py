@@ -114,12 +114,14 @@ def _one_line(exc: BaseException) -> str:
 
 def run_case(case: Case, run_dir: str | None = None, wall_limit_s: float | None = None) -> dict:
     """Fly and score `case`. run_dir: also write the run folder there (full truth log, as `auv-hil run`).
-    Returns {"case", "status" ("ok" | "error" | "timeout"), "error", "wall_s", measurements..., "track"}."""
+    Returns {"case", "status" ("ok" | "error" | "timeout"), "error", "wall_s", "cpu_s", measurements...,
+    "track"}."""
     from hil_sim.processes import HilRunError
     from hil_sim.run_folder import build_metrics, write_run_folder
     from hil_sim.run_inproc import WallLimitExceeded
 
     start = time.perf_counter()
+    cpu_start = time.process_time()
     out = {"case": case.case, "status": "ok", "error": ""}
     try:
         with tempfile.TemporaryDirectory(prefix=f"campaign-{case.case}-") as scratch:
@@ -139,4 +141,5 @@ def run_case(case: Case, run_dir: str | None = None, wall_limit_s: float | None 
     except Exception as exc:      # a case that fails is a result, the campaign goes on
         out.update(status="error", error=_one_line(exc))
     out["wall_s"] = time.perf_counter() - start
+    out["cpu_s"] = time.process_time() - cpu_start      # this process only (a UDP case's children are not in it)
     return out

@@ -23,9 +23,9 @@ MEASURE_COLUMNS = ("status", "all_reached", "waypoints_reached", "waypoints_tota
                    "stern_reversals_per_min", "saturation_fraction", "max_abs_heading_correction_cmd_deg",
                    "failsafe_entries")
 LEG_FIELDS = ("name", "settled_xtrack_rms_m", "xtrack_max_abs_m", "settled_vtrack_rms_m", "vtrack_max_abs_m")
-TAIL_COLUMNS = ("bars_pass", "bars_failed", "wall_s", "error")
+TAIL_COLUMNS = ("bars_pass", "bars_failed", "wall_s", "cpu_s", "error")
 # Columns that depend on the machine, not on the case: left out when executors are compared.
-MACHINE_COLUMNS = ("wall_s",)
+MACHINE_COLUMNS = ("wall_s", "cpu_s")
 
 
 def columns(max_legs: int) -> tuple[str, ...]:
@@ -56,7 +56,7 @@ def case_row(case: Case, result: dict, passed: bool, failed: list[str]) -> dict[
         for field in LEG_FIELDS:
             values[f"leg{i + 1}_{field}"] = leg[field]
     values.update(bars_pass=passed, bars_failed=" ".join(failed), wall_s=result.get("wall_s"),
-                  error=result.get("error", ""))
+                  cpu_s=result.get("cpu_s"), error=result.get("error", ""))
     return {key: _text(value) for key, value in values.items()}
 
 
