@@ -51,8 +51,8 @@ def _load(spec_path: Path):
 def _pick(cases, prefix: str):
     matches = [c for c in cases if c.case.startswith(prefix)]
     if len(matches) != 1:
-        raise CommandLineError(f"--only {prefix!r}: {'no case' if not matches else f'{len(matches)} cases'} "
-                               "of this spec match (see --list)")
+        found = "no case of this spec matches" if not matches else f"{len(matches)} cases of this spec match"
+        raise CommandLineError(f"--only {prefix!r}: {found} (see --list)")
     return matches[0]
 
 
