@@ -138,7 +138,7 @@ def derived_start(waypoints, offset_m: float, depth_m: float) -> tuple[float, fl
 
 def time_limit_s(waypoints, start_ned, cruise_m_s: float, current_m_s: float) -> float:
     """The rule of the module docstring."""
-    length = math.dist(start_ned, waypoints[0]) + sum(math.dist(a, b) for a, b in zip(waypoints, waypoints[1:]))
+    length = math.dist(start_ned, waypoints[0]) + sum(math.dist(a, b) for a, b in itertools.pairwise(waypoints))
     worst_ground_speed = max(cruise_m_s - current_m_s, 0.5 * cruise_m_s)
     return float(max(MIN_TIME_LIMIT_S, math.ceil(TIME_MARGIN * length / worst_ground_speed)))
 

@@ -88,8 +88,7 @@ class ResultsFile:
         tmp = self.path.with_suffix(".csv.tmp")
         with open(tmp, "w", newline="") as fh:
             fh.write(_line({c: c for c in self.columns}, self.columns))
-            for row in rows:
-                fh.write(_line(row, self.columns))
+            fh.writelines(_line(row, self.columns) for row in rows)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, self.path)

@@ -15,7 +15,14 @@ from hil_sim.campaign.cases import Case
 from hil_sim.campaign.executors import dask_cases, pool_cases, serial_cases
 from hil_sim.campaign.plots import save_track, write_plots
 from hil_sim.campaign.progress import Progress
-from hil_sim.campaign.results import MEASURE_COLUMNS, ResultsFile, case_row, columns, number, read_rows
+from hil_sim.campaign.results import (
+    MEASURE_COLUMNS,
+    ResultsFile,
+    case_row,
+    columns,
+    number,
+    read_rows,
+)
 from hil_sim.campaign.spec import CampaignSpec
 from hil_sim.campaign.summary import summary_markdown
 

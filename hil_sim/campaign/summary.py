@@ -95,8 +95,9 @@ def summary_markdown(spec, rows: list[dict], spec_arg: str, timing: dict | None 
             lines.append(_table_row(value or "-", group_stats([r for r in rows if r[column] == value])))
         lines.append("")
     worst = sorted(rows, key=badness)[:WORST_SHOWN]
-    lines += ["## worst cases", "", "| case | status | captured | x RMS m | v RMS m | rudder rev/min | failed bars "
-              "| current kn / toward deg | cruise m/s | model error % | reproduce |", "|" + "---|" * 11]
+    lines += ["## worst cases", "", ("| case | status | captured | x RMS m | v RMS m | rudder rev/min | failed bars "
+                                     "| current kn / toward deg | cruise m/s | model error % | reproduce |"),
+              "|" + "---|" * 11]
     for r in worst:
         lines.append(
             f"| {r['case']} | {r['status']} | {r['waypoints_reached']}/{r['waypoints_total']} "

@@ -46,7 +46,8 @@ def test_ctrl_c_leaves_whole_rows_and_resume_finishes(write_spec, tmp_path):
     rows = read_rows(out / "results.csv")
     assert 1 <= len(rows) < 12 and all(r["status"] == "ok" and r["error"] == "" for r in rows)
     assert (out / "results.csv").read_text().endswith("\n")
-    done = subprocess.run(_campaign(spec, out, "--resume", "--json"), capture_output=True, text=True, timeout=300)
+    done = subprocess.run(_campaign(spec, out, "--resume", "--json"), capture_output=True, text=True, timeout=300,
+                          check=False)
     assert done.returncode == 0, done.stderr
     resumed = {r["case"]: r for r in read_rows(out / "results.csv")}
     assert len(resumed) == 12

@@ -35,7 +35,7 @@ def _campaign(spec_path, out, **kw):
 
 
 def test_every_case_gets_a_row_scored_from_truth(write_spec, tmp_path):
-    spec, cases, figures = _campaign(write_spec(SHORT), tmp_path / "out")
+    _, cases, figures = _campaign(write_spec(SHORT), tmp_path / "out")
     rows = read_rows(tmp_path / "out" / "results.csv")
     assert [r["case"] for r in rows] == [c.case for c in cases]
     assert figures["ok"] == 2 and figures["all_reached"] == 2
@@ -74,7 +74,7 @@ def load_spec_from_text():
 def test_resume_skips_the_finished_cases_and_drops_a_torn_last_line(write_spec, tmp_path):
     path = write_spec(SHORT)
     out = tmp_path / "out"
-    spec, cases, _ = _campaign(path, out, cases=expand(load_spec(path))[:1])
+    _, cases, _ = _campaign(path, out, cases=expand(load_spec(path))[:1])
     first = read_rows(out / "results.csv")
     with open(out / "results.csv", "a") as fh:
         fh.write(f"{cases[0].case[:4]},scenario,nps_a")                  # a row cut short by a kill
