@@ -10,6 +10,8 @@ BENCHMARKS = {
     "timing": ("hil_sim.bench.timing", "the 2 Hz executive: release jitter, overruns, skips, frame compute"),
     "hil": ("hil_sim.bench.hil", "real-time factor of a lockstep two-process HIL run over UDP"),
     "all": ("hil_sim.bench.all", "every benchmark as its own command; --markdown FILE writes docs/benchmarks.md"),
+    "campaign": ("hil_sim.bench.campaign",
+                 "campaign throughput (cases/min) serial and on a process pool, and where a case's time goes"),
 }
 
 
