@@ -78,13 +78,22 @@ def test_a_bad_gains_file_fails_the_run_before_the_simulator_starts_naming_it(tm
     assert not (tmp_path / "hil_processes.json").exists()
 
 
+def wait_for_log(path, text: str, timeout_s: float = 30.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not (path.exists() and text in path.read_text(errors="replace")):
+        assert time.monotonic() < deadline, f"{path} never said {text!r}"
+        time.sleep(0.02)
+
+
 def test_ctrl_c_stops_both_children_and_leaves_no_orphans(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "hil_sim.cli_hil", "run", "--scenario", "paper-current",
                              "--link", "pty", "--realtime", "--out", str(tmp_path)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         wait_for_file(tmp_path / "hil_processes.json")
-        time.sleep(1.0)
+        # both children past start-up (their stop handlers are installed before they log these lines)
+        wait_for_log(tmp_path / "sim.log", "simulating ")
+        wait_for_log(tmp_path / "autopilot.log", "state stream started")
         pids = child_pids(tmp_path)
         assert all(pid_alive(pid) for pid in pids)
         proc.send_signal(signal.SIGINT)
