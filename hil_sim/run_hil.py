@@ -134,7 +134,11 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
         raise ValueError(f"duration_s must be a positive number of seconds, got {duration_s!r}")
     scenario = dataclasses.replace(scenario, time_limit_s=duration)
     scenario_args = _scenario_args(scenario, scenario_ref or scenario.name)
-    params = setup.params(scenario)
+    from autopilot.gains import GainsError
+    try:
+        params = setup.params(scenario)   # loads the gains file: a bad one fails here, before either child starts
+    except GainsError as exc:
+        raise HilRunError(str(exc)) from None
     mission_file = load_mission(scenario)
     out_dir = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="auv-hil-"))
     out_dir.mkdir(parents=True, exist_ok=True)
