@@ -8,21 +8,25 @@
 Every parameter of PARAM_TABLE is published under its table name (<= 16 characters) with
 param_index = its position in the table and param_count = the table's length.
 
-Types and encoding: floats travel as MAV_PARAM_TYPE_REAL32; integer parameters (FRAME_PERIOD_MS,
-SMC_FUNC, WP_CAPTURE, FS_TIMEOUT_MS) as MAV_PARAM_TYPE_INT32 whose value is carried *by value*
-(C cast: 500 travels as 500.0f), as ArduPilot does, not bytewise as PX4 does. The vehicle says so in
-AUTOPILOT_VERSION (MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST). By-value is what pymavlink's mavparm
-and MAVProxy send and show without knowing the type; every integer parameter's range is far inside
-float32's exact integers (2**24). A bytewise integer arrives as a tiny subnormal float: out of range
-(or not integral), so it is refused, never misread.
+Types and encoding: every parameter is published as MAV_PARAM_TYPE_REAL32, the integer ones
+(FRAME_PERIOD_MS, SMC_FUNC, WP_CAPTURE, FS_TIMEOUT_MS, ...) too, whose values are all far inside float32's
+exact integers (2**24). For REAL32 the two encodings of the spec coincide, so the declaration in
+AUTOPILOT_VERSION (MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE, the spec's recommendation) is true for
+every client. Why not INT32 on the wire: with MAV_AUTOPILOT_GENERIC, MAVSDK and QGroundControl read and
+write INT32 bytewise while MAVProxy reads PARAM_VALUE by value (bytewise only for MAV_AUTOPILOT_PX4), so
+an INT32 parameter shows wrong in one of them whatever the encoding (docs/ground-station.md §5.1).
+The vehicle still holds integers: a REAL32 PARAM_SET of an integer parameter is taken by value and must
+be integral; an INT32-typed PARAM_SET (a client that assumes the type) is decoded bytewise, as declared.
 
-PARAM_SET is always answered with PARAM_VALUE: the new value when accepted, the old value echoed when
-refused, plus a STATUSTEXT naming the reason:
-- wrong type: param_type neither the parameter's own type nor REAL32 (pymavlink's default type);
+PARAM_SET is always answered: the new value (PARAM_VALUE) when accepted; when refused, PARAM_ERROR
+(common.xml's MAV_PARAM_ERROR code: VALUE_OUT_OF_RANGE for a bad value, DOES_NOT_EXIST for an unknown
+name), then the old value echoed once (PARAM_VALUE, for clients that predate PARAM_ERROR), plus a
+STATUSTEXT naming the reason:
+- wrong type: param_type neither REAL32 nor (for an integer parameter) INT32;
 - not finite (NaN, inf); out of range (the table's [min, max]); a fraction for an integer parameter.
 An unknown name cannot be echoed (there is no old value, and a PARAM_VALUE under that name would make
-ground stations list a parameter that does not exist): it gets the STATUSTEXT only, and is counted.
-The same holds for PARAM_REQUEST_READ of an unknown name or index.
+ground stations list a parameter that does not exist): it gets PARAM_ERROR and the STATUSTEXT, and is
+counted. The same holds for PARAM_REQUEST_READ of an unknown name or index.
 
 float32 on the wire: a value is taken as the shortest decimal that rounds to the same float32
 (0.1 arrives as 0.100000001490116 and is stored as 0.1), so the limits of the table (e.g. 0.01) can be
@@ -38,17 +42,36 @@ from dataclasses import dataclass
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.params import PARAM_DEFS, PARAM_TABLE, ParamDef, ParamError, ParamSet
-from firmware_iface.gcs_common import SEVERITY_ERROR, TextNote
+from firmware_iface.gcs_common import SEVERITY_ERROR, TextNote, sender
 
 PARAM_TYPE_REAL32 = mavlink.MAV_PARAM_TYPE_REAL32
 PARAM_TYPE_INT32 = mavlink.MAV_PARAM_TYPE_INT32
 PARAM_INDEX = {d.name: i for i, d in enumerate(PARAM_TABLE)}
 PARAM_MESSAGES = frozenset(("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"))
+ERROR_DOES_NOT_EXIST = mavlink.MAV_PARAM_ERROR_DOES_NOT_EXIST
+ERROR_VALUE_OUT_OF_RANGE = mavlink.MAV_PARAM_ERROR_VALUE_OUT_OF_RANGE
 
 
 def wire_type(d: ParamDef) -> int:
-    """MAV_PARAM_TYPE the parameter is published with."""
-    return PARAM_TYPE_INT32 if d.integer else PARAM_TYPE_REAL32
+    """MAV_PARAM_TYPE the parameter is published with: REAL32 for every parameter (module docstring)."""
+    return PARAM_TYPE_REAL32
+
+
+def accepted_set_types(d: ParamDef) -> tuple[int, ...]:
+    """param_types a PARAM_SET of `d` may carry: REAL32 (by value), and INT32 (bytewise) for an integer."""
+    return (PARAM_TYPE_REAL32, PARAM_TYPE_INT32) if d.integer else (PARAM_TYPE_REAL32,)
+
+
+def bytewise_int32(value: float) -> int:
+    """The int32 whose four bytes a bytewise-encoded param_value carries."""
+    return struct.unpack("<i", struct.pack("<f", value))[0]
+
+
+def param_error_message(name: str, index: int, error: int, peer: tuple[int, int]):
+    """PARAM_ERROR (common.xml) to `peer` for parameter `name` / `index` (-1 when unknown)."""
+    return mavlink.MAVLink_param_error_message(target_system=peer[0], target_component=peer[1],
+                                               param_id=name.encode("ascii", "replace")[:16], param_index=index,
+                                               error=error)
 
 
 def float32_shortest(value: float) -> float:
@@ -147,36 +170,45 @@ class ParamProtocol:
         index = int(msg.param_index)
         if index >= 0:
             if index >= len(PARAM_TABLE):
-                return self._refuse("unknown_index", f"param read refused: index {index}, the vehicle has "
-                                                     f"{len(PARAM_TABLE)} parameters (0..{len(PARAM_TABLE) - 1})")
+                return [param_error_message(str(msg.param_id), index, ERROR_DOES_NOT_EXIST, sender(msg))] + \
+                    self._refuse("unknown_index", f"param read refused: index {index}, the vehicle has "
+                                                  f"{len(PARAM_TABLE)} parameters (0..{len(PARAM_TABLE) - 1})")
         else:
             name = msg.param_id
             if name not in PARAM_INDEX:
-                return self._refuse("unknown_name", f"param read refused: unknown parameter {name!r}")
+                return [param_error_message(str(name), -1, ERROR_DOES_NOT_EXIST, sender(msg))] + \
+                    self._refuse("unknown_name", f"param read refused: unknown parameter {name!r}")
             index = PARAM_INDEX[name]
         self.counters["reads"] += 1
         return [param_value_message(self._params, index)]
 
     def _on_set(self, msg) -> list:
         name = msg.param_id
+        peer = sender(msg)
         d = PARAM_DEFS.get(name) if isinstance(name, str) else None
         if d is None:
-            return self._refuse("unknown_name", f"param set refused: unknown parameter {name!r}")
+            return [param_error_message(str(name), -1, ERROR_DOES_NOT_EXIST, peer)] + \
+                self._refuse("unknown_name", f"param set refused: unknown parameter {name!r}")
         index = PARAM_INDEX[name]
-        echo_old = param_value_message(self._params, index)
-        if msg.param_type not in (wire_type(d), PARAM_TYPE_REAL32):
-            return [echo_old] + self._refuse("wrong_type", f"param set refused: {name} is "
-                                                           f"{'INT32' if d.integer else 'REAL32'}, got param_type "
-                                                           f"{msg.param_type}")
+        refused = [param_error_message(name, index, ERROR_VALUE_OUT_OF_RANGE, peer),
+                   param_value_message(self._params, index)]
+        if msg.param_type not in accepted_set_types(d):
+            return refused + self._refuse("wrong_type", f"param set refused: {name} takes REAL32"
+                                                        f"{' or INT32' if d.integer else ''}, got param_type "
+                                                        f"{msg.param_type}")
         raw = float(msg.param_value)
-        if not math.isfinite(raw):
-            return [echo_old] + self._refuse("not_finite", f"param set refused: {name} value {raw!r} is not finite")
-        value = float32_shortest(raw)
+        if msg.param_type == PARAM_TYPE_INT32:
+            value = float(bytewise_int32(raw))
+        else:
+            if not math.isfinite(raw):
+                return refused + self._refuse("not_finite", f"param set refused: {name} value {raw!r} is not "
+                                                            "finite")
+            value = float32_shortest(raw)
         try:
             new = self._params.with_value(name, value)
         except ParamError as exc:
             reason = "out_of_range" if not d.min <= value <= d.max else "not_integer"
-            return [echo_old] + self._refuse(reason, f"param set refused: {exc}")
+            return refused + self._refuse(reason, f"param set refused: {exc}")
         self.counters["sets_accepted"] += 1
         if new.values != self._params.values:
             self._params = new

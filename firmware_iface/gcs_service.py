@@ -40,12 +40,14 @@ from autopilot.mission import Mission
 from autopilot.params import ParamSet
 from firmware_iface.codec import MavEndpoint
 from firmware_iface.gcs_commands import COMMAND_MESSAGES, CommandHandler
+from firmware_iface.gcs_ftp import FTP_MESSAGES, FtpRefuser
 from firmware_iface.gcs_common import (SEVERITY_CRITICAL, SEVERITY_INFO, SEVERITY_NOTICE, TextNote, addressed_to,
                                        sender, statustext_messages)
 from firmware_iface.gcs_mission import MISSION_MESSAGES, MissionConfig, MissionProtocol, MissionUpdate
 from firmware_iface.gcs_params import PARAM_MESSAGES, ParamConfig, ParamProtocol
 from firmware_iface.gcs_telemetry import (RATE_TABLE, RateScheduler, attitude_message, autopilot_version_message,
-                                          global_position_int_message, heartbeat_message, home_position_message,
+                                          extended_sys_state_message, global_position_int_message,
+                                          heartbeat_message, home_position_message,
                                           load_permille,
                                           local_position_ned_message, nav_controller_output_message,
                                           sys_status_message, time_boot_ms, timing_messages, vfr_hud_message)
@@ -81,6 +83,7 @@ class GcsService:
         self.parameters = ParamProtocol(params, param_config)
         self.commands = CommandHandler(self.missions, armed=armed, mission_started=mission_started,
                                        arm_check=self._arm_check, message_source=self._requested_message)
+        self.ftp = FtpRefuser()
         self._flying: Mission | None = mission        # the mission the autopilot has taken
         self._mode = AutopilotMode(mode)
         self._failsafe = False
@@ -107,6 +110,16 @@ class GcsService:
     @property
     def mission_started(self) -> bool:
         return self.commands.mission_started
+
+    @property
+    def mode_request(self) -> AutopilotMode:
+        """The mode the ground station selected: MISSION, HOLD or SURFACE (gcs_commands)."""
+        return self.commands.mode_request
+
+    @property
+    def mode(self) -> AutopilotMode:
+        """The mode last reported by the autopilot (notify_mode)."""
+        return self._mode
 
     @property
     def params(self) -> ParamSet:
@@ -168,7 +181,7 @@ class GcsService:
         self._clock(now_us)
         if timing is not None:
             self._timing = timing
-        if info is not None:
+        if info is not None and self._mode != AutopilotMode.HOLD:   # in HOLD the frames fly the hold track
             self._emit(self.missions.observe_progress(info.leg_index, info.mission_complete))
         t_ms = time_boot_ms(now_us, self._boot_us)
         for name in self._frame.due(now_us):
@@ -207,6 +220,7 @@ class GcsService:
         self._mode = mode
         self._emit([TextNote(SEVERITY_NOTICE, f"mode {mode.name}")])
         self._send_heartbeat()
+        self._emit([extended_sys_state_message(mode)])
 
     def statustext(self, severity: int, text: str) -> None:
         """Send an operator message (e.g. an input the autopilot refused elsewhere)."""
@@ -217,12 +231,14 @@ class GcsService:
         """Counters of every protocol and every refusal, as plain JSON-able values."""
         refused = {"frames": dict(self.endpoint.counters.refused), "link": dict(self.refused),
                    "mission": dict(self.missions.refused),
-                   "params": dict(self.parameters.refused), "commands": dict(self.commands.refused)}
+                   "params": dict(self.parameters.refused), "commands": dict(self.commands.refused),
+                   "ftp": dict(self.ftp.refused)}
         return {
             "armed": self.armed, "mission_started": self.mission_started, "mode": self._mode.name,
             "failsafe": self._failsafe, "mission_items": self.missions.item_count,
             "counters": dict(self.counters), "mission": dict(self.missions.counters),
             "params": dict(self.parameters.counters), "commands": dict(self.commands.counters),
+            "ftp": dict(self.ftp.counters), "mode_request": self.mode_request.name,
             "refused": refused, "refused_total": self.refused_total(), "ignored": dict(self.ignored),
             "telemetry_errors": dict(self.telemetry_errors), "last_error": self.last_error,
             "gcs_heartbeats": {f"{s}/{c}": n for (s, c), n in self.gcs_heartbeats.items()},
@@ -246,7 +262,7 @@ class GcsService:
     def _run_state(self) -> int:
         if not self.commands.mission_started:
             return mavlink.MISSION_STATE_NOT_STARTED
-        if self.commands.armed and not self._failsafe:
+        if self.commands.armed and not self._failsafe and self.commands.mode_request == AutopilotMode.MISSION:
             return mavlink.MISSION_STATE_ACTIVE
         return mavlink.MISSION_STATE_PAUSED
 
@@ -265,6 +281,8 @@ class GcsService:
             machine = self.parameters
         elif kind in COMMAND_MESSAGES:
             machine = self.commands
+        elif kind in FTP_MESSAGES:
+            machine = self.ftp
         else:
             self.ignored[kind] += 1
             return
@@ -307,6 +325,8 @@ class GcsService:
                 self._emit([self.missions.mission_current_message()])
             elif name == "HOME_POSITION":
                 self._emit([home_position_message(self.home, now_us)])
+            elif name == "EXTENDED_SYS_STATE":
+                self._emit([extended_sys_state_message(self._mode)])
             else:
                 self.telemetry_errors[f"unknown row {name}"] += 1
 

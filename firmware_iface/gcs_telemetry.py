@@ -66,6 +66,7 @@ RATE_TABLE = (
     TelemetryRate("MISSION_CURRENT", 1_000_000, "and at once when the current item changes"),
     TelemetryRate("EXECUTIVE_TIMING", 1_000_000, "NAMED_VALUE_FLOAT / _INT EX_*", per_frame=True),
     TelemetryRate("HOME_POSITION", 5_000_000, "so a ground station plans about the vehicle's home"),
+    TelemetryRate("EXTENDED_SYS_STATE", 1_000_000, "landed_state (MAVSDK's in_air); and at once on a mode change"),
 )
 
 
@@ -140,9 +141,23 @@ def heartbeat_message(mode: AutopilotMode, armed: bool):
     """HEARTBEAT on the GCS link: the same as on the HIL link (hil_commands.autopilot_heartbeat), so both
     links name one vehicle: MAV_TYPE_SUBMARINE, MAV_AUTOPILOT_GENERIC (a full MAVLink autopilot; not
     ARDUPILOTMEGA, whose ArduSub modes and parameters ground stations would then assume), base_mode
-    HIL | CUSTOM_MODE (| SAFETY_ARMED, | AUTO | STABILIZE in MISSION), custom_mode = AutopilotMode
-    (0 STANDBY, 1 MISSION, 2 FAILSAFE, 3 COMPLETE)."""
+    HIL | CUSTOM_MODE (| SAFETY_ARMED, | AUTO | STABILIZE in MISSION and HOLD), custom_mode in PX4's
+    layout with the contract's AutopilotMode in bits 0-7 (hil_commands.custom_mode_of; the table is in
+    docs/ground-station.md §3.1)."""
     return autopilot_heartbeat(mode, armed=armed)
+
+
+UNDER_WAY_MODES = (AutopilotMode.MISSION, AutopilotMode.HOLD)
+
+
+def extended_sys_state_message(mode: AutopilotMode):
+    """EXTENDED_SYS_STATE. A submarine's landed_state: IN_AIR while under way (the laws steer: MISSION,
+    HOLD), ON_GROUND at rest (propeller stopped: STANDBY, COMPLETE, FAILSAFE, SURFACE); vtol_state
+    UNDEFINED. MAVSDK's in_air is landed_state IN_AIR."""
+    landed = (mavlink.MAV_LANDED_STATE_IN_AIR if AutopilotMode(mode) in UNDER_WAY_MODES
+              else mavlink.MAV_LANDED_STATE_ON_GROUND)
+    return mavlink.MAVLink_extended_sys_state_message(vtol_state=mavlink.MAV_VTOL_STATE_UNDEFINED,
+                                                      landed_state=landed)
 
 
 def attitude_message(t_ms: int, nav):
@@ -249,11 +264,12 @@ def load_permille(timing: dict | None) -> float:
 FLIGHT_SW_VERSION = (0 << 24) | (1 << 16) | (0 << 8) | mavlink.FIRMWARE_VERSION_TYPE_DEV   # 0.1.0 dev
 CAPABILITIES = (mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT
                 | mavlink.MAV_PROTOCOL_CAPABILITY_COMMAND_INT | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2
-                | mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST)
+                | mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE)
 
 
 def autopilot_version_message():
-    """AUTOPILOT_VERSION: MISSION_INT, legacy MISSION_ITEM, COMMAND_INT, MAVLink 2, parameters by C cast;
+    """AUTOPILOT_VERSION: MISSION_INT, legacy MISSION_ITEM, COMMAND_INT, MAVLink 2, parameters bytewise
+    (all are REAL32, for which bytewise and C cast coincide: gcs_params);
     no fence or rally missions (so QGroundControl does not try to upload them)."""
     return mavlink.MAVLink_autopilot_version_message(
         capabilities=CAPABILITIES, flight_sw_version=FLIGHT_SW_VERSION, middleware_sw_version=0, os_sw_version=0,

@@ -122,12 +122,14 @@ class ActuatorDecoder:
 
 
 class AutopilotMode(IntEnum):
-    """HEARTBEAT.custom_mode values the autopilot sends (the contract's mode numbers)."""
+    """The autopilot's modes: the contract's mode numbers, HEARTBEAT.custom_mode bits 0-7."""
 
-    STANDBY = 0     # waiting: no valid state stream yet, or no mission
+    STANDBY = 0     # waiting: no valid state stream yet, no mission, disarmed or not started
     MISSION = 1     # tracking the mission
     FAILSAFE = 2    # state stream lost or invalid: planes neutral, propeller stopped
     COMPLETE = 3    # last waypoint captured: planes neutral, propeller stopped
+    HOLD = 4        # the ground station paused the mission: heading and depth held at the cruise speed
+    SURFACE = 5     # the ground station asked to surface: planes neutral, propeller stopped (buoyancy)
 
 
 _AUTOPILOT_STATUS = {
@@ -135,22 +137,53 @@ _AUTOPILOT_STATUS = {
     AutopilotMode.MISSION: mavlink.MAV_STATE_ACTIVE,
     AutopilotMode.FAILSAFE: mavlink.MAV_STATE_CRITICAL,
     AutopilotMode.COMPLETE: mavlink.MAV_STATE_STANDBY,
+    AutopilotMode.HOLD: mavlink.MAV_STATE_ACTIVE,
+    AutopilotMode.SURFACE: mavlink.MAV_STATE_ACTIVE,
 }
 SIMULATOR_CUSTOM_MODE_LOCKSTEP = 1   # bit 0 of the simulator's custom_mode
+
+# Ground stations decode a generic autopilot's custom_mode in PX4's layout (MAVSDK for every non-ArduPilot
+# vehicle): main mode in bits 16-23, sub mode in bits 24-31, bits 0-15 reserved. The contract's mode number
+# rides in bits 0-7, so both links carry one HEARTBEAT (docs/hil-interface.md §HEARTBEAT,
+# docs/ground-station.md §3.1).
+PX4_MAIN_AUTO = 4
+PX4_SUB_READY, PX4_SUB_LOITER, PX4_SUB_MISSION, PX4_SUB_RTL = 1, 3, 4, 5
+PX4_MODE_OF = {
+    AutopilotMode.STANDBY: (PX4_MAIN_AUTO, PX4_SUB_READY),
+    AutopilotMode.MISSION: (PX4_MAIN_AUTO, PX4_SUB_MISSION),
+    AutopilotMode.FAILSAFE: (PX4_MAIN_AUTO, PX4_SUB_RTL),
+    AutopilotMode.COMPLETE: (PX4_MAIN_AUTO, PX4_SUB_MISSION),
+    AutopilotMode.HOLD: (PX4_MAIN_AUTO, PX4_SUB_LOITER),
+    AutopilotMode.SURFACE: (PX4_MAIN_AUTO, PX4_SUB_RTL),
+}
+CONTRACT_MODE_MASK = 0xFF
+
+
+def custom_mode_of(mode: AutopilotMode) -> int:
+    """HEARTBEAT.custom_mode of `mode`: PX4 main/sub mode in bits 16-31, the contract's number in bits 0-7."""
+    main, sub = PX4_MODE_OF[AutopilotMode(mode)]
+    return (sub << 24) | (main << 16) | int(mode)
+
+
+def autopilot_mode_of(custom_mode: int) -> int:
+    """The contract's mode number in an autopilot HEARTBEAT.custom_mode (bits 0-7)."""
+    return int(custom_mode) & CONTRACT_MODE_MASK
 
 
 def autopilot_heartbeat(mode: AutopilotMode, *, armed: bool) -> mavlink.MAVLink_heartbeat_message:
     """The autopilot's 1 Hz HEARTBEAT: MAV_TYPE_SUBMARINE, MAV_AUTOPILOT_GENERIC, base_mode with
-    HIL_ENABLED | CUSTOM_MODE_ENABLED (| SAFETY_ARMED, | AUTO+STABILIZE while on a mission)."""
+    HIL_ENABLED | CUSTOM_MODE_ENABLED (| SAFETY_ARMED, | AUTO+STABILIZE while the laws steer: MISSION,
+    HOLD), custom_mode = custom_mode_of(mode)."""
     mode = AutopilotMode(mode)
     base_mode = MAV_MODE_FLAG_HIL | mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
     if armed:
         base_mode |= MAV_MODE_FLAG_ARMED
-    if mode == AutopilotMode.MISSION:
+    if mode in (AutopilotMode.MISSION, AutopilotMode.HOLD):
         base_mode |= mavlink.MAV_MODE_FLAG_AUTO_ENABLED | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED
     return mavlink.MAVLink_heartbeat_message(
         type=mavlink.MAV_TYPE_SUBMARINE, autopilot=mavlink.MAV_AUTOPILOT_GENERIC, base_mode=base_mode,
-        custom_mode=int(mode), system_status=_AUTOPILOT_STATUS[mode], mavlink_version=MAVLINK_VERSION_FIELD)
+        custom_mode=custom_mode_of(mode), system_status=_AUTOPILOT_STATUS[mode],
+        mavlink_version=MAVLINK_VERSION_FIELD)
 
 
 def simulator_heartbeat(*, lockstep: bool, running: bool) -> mavlink.MAVLink_heartbeat_message:

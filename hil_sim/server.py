@@ -32,6 +32,7 @@ from firmware_iface.hil_contract import Home
 from firmware_iface.hil_messages import (
     ActuatorDecoder,
     AutopilotMode,
+    autopilot_mode_of,
     decode_heartbeat,
     hil_state_quaternion_from_snapshot,
     odometry_from_snapshot,
@@ -234,10 +235,11 @@ class SimServer:
                 log.warning("autopilot heartbeat again after %.1f s of silence", (now - last) / 1e9)
         self.autopilot_last_heartbeat_ns = now
         self.counters.autopilot_heartbeats += 1
-        if beat.custom_mode != self.autopilot_mode:
-            self.event("autopilot_mode", mode=_mode_name(beat.custom_mode))
-        self.autopilot_mode = beat.custom_mode
-        if beat.custom_mode == AutopilotMode.COMPLETE:
+        mode = autopilot_mode_of(beat.custom_mode)
+        if mode != self.autopilot_mode:
+            self.event("autopilot_mode", mode=_mode_name(mode))
+        self.autopilot_mode = mode
+        if mode == AutopilotMode.COMPLETE:
             self.autopilot_complete = True
 
     def send_heartbeat(self, running: bool = True) -> None:

@@ -25,8 +25,15 @@ the service, the new FrameConfig is built there (trig, sqrt and division belong 
   uploaded and it is armed again. A mission that cannot be built is refused and the one flown is put
   back in force at the service.
 - A leg request (set current, mission start at an item) steers the sequencer there (guidance restarts).
-- Arming: the Firmware runs its laws while the service says armed and mission started and there is a
-  mission; otherwise every frame commands planes neutral and propeller stopped.
+- Arming and modes: the Firmware runs its laws while the service says armed and mission started, there is
+  a mission and the selected mode is MISSION or HOLD; otherwise (disarmed, not started, SURFACE) every
+  frame commands planes neutral and propeller stopped.
+- HOLD (the ground station's pause, e.g. MAVSDK's pause_mission): the simplest honest hold for a vehicle
+  that cannot hover: keep the heading and depth it had, at the cruise speed. It is flown by the same laws
+  as a mission: a straight track of HOLD_TRACK_M from the position where HOLD was engaged, along the
+  heading, at that depth (built here, between frames). Leaving HOLD for MISSION flies the mission again
+  from the leg it was on (the guidance restarts on that leg); a track that runs out ends as a mission
+  does (COMPLETE: planes neutral, propeller stopped).
 Events after each frame: waypoints reached (from the frame's leg and completion, so a frame whose slack
 task was shed loses no event), failsafe on/off and mode changes go to the service's notify_*.
 """
@@ -38,14 +45,41 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
+import math
+
 from autopilot.frame import FrameConfig, build_frame_config, describe_short_legs, legs_within_capture_radius
+from autopilot.mission import MAX_OFFSET_M, Mission, MissionError
 from firmware_iface.gcs_common import SEVERITY_ERROR, SEVERITY_NOTICE, SEVERITY_WARNING
 from firmware_iface.gcs_param_file import format_param_file
+from firmware_iface.hil_messages import AutopilotMode
 
 log = logging.getLogger("auv-autopilot")
 
 # The executive's timing goes to the ground station once a second; stats_snapshot allocates.
 TIMING_PERIOD_US = 1_000_000
+HOLD_TRACK_M = 5_000.0        # the hold's straight track: about 55 min at 1.5 m/s
+HOLD_TRACK_MIN_M = 50.0       # a hold closer than this to the edge of the mission area is refused
+RUNNING_MODES = (AutopilotMode.MISSION, AutopilotMode.HOLD)
+
+
+def hold_track(nav) -> list | None:
+    """[(north, east, depth) where HOLD starts, the point HOLD_TRACK_M ahead along the heading] (shortened to
+    stay within MAX_OFFSET_M of home), or None when the position is unknown or too close to that edge."""
+    values = (nav.north_m, nav.east_m, nav.depth_m, nav.heading_rad)
+    if not all(math.isfinite(v) for v in values):
+        return None
+    north, east, depth, heading = values
+    depth = min(max(depth, 0.0), MAX_OFFSET_M)
+    c, s = math.cos(heading), math.sin(heading)
+    length = HOLD_TRACK_M
+    for along, pos in ((c, north), (s, east)):   # shorten so the end stays inside [-MAX_OFFSET_M, MAX_OFFSET_M]
+        if along > 1e-9:
+            length = min(length, (MAX_OFFSET_M - pos) / along)
+        elif along < -1e-9:
+            length = min(length, (-MAX_OFFSET_M - pos) / along)
+    if length < HOLD_TRACK_MIN_M:
+        return None
+    return [(north, east, depth), (north + length * c, east + length * s, depth)]
 
 
 @dataclass
@@ -89,6 +123,9 @@ class GcsBridge:
         self._has_mission = service.mission is not None
         self._reached_upto = 0
         self._timing_due_us: int | None = None
+        self._holding = False
+        self._mission_cfg: FrameConfig | None = None     # the mission's configuration while HOLD flies its track
+        self._resume_leg = 0
 
     @property
     def link(self):
@@ -112,7 +149,11 @@ class GcsBridge:
             self._prepare_mission(update)
         leg = svc.take_leg_request()
         if leg is not None:
-            self._staged.leg = leg
+            if self._holding:
+                self._resume_leg = leg
+            else:
+                self._staged.leg = leg
+        self._follow_hold()
 
     def commit(self) -> None:
         """Swap the prepared configuration in and follow the arm state (just before a frame)."""
@@ -145,7 +186,7 @@ class GcsBridge:
         fw = edge.firmware
         info = fw.last_info
         svc = self.service
-        if info is not None:
+        if info is not None and not self._holding:
             upto = info.leg_index + (1 if info.mission_complete else 0)
             while self._reached_upto < upto:
                 self._reached_upto += 1
@@ -167,15 +208,63 @@ class GcsBridge:
     def stats(self) -> dict:
         return {"url": self.link.url, "armed": self.edge.firmware.armed if self.edge else None,
                 "params_file": str(self.params_path) if self.params_path else None,
-                "bridge": dict(self.counters), "service": self.service.stats()}
+                "holding": self._holding, "bridge": dict(self.counters), "service": self.service.stats()}
 
     # ---- internals ---------------------------------------------------------------------------------
     def _base_cfg(self) -> FrameConfig:
         return self._staged.cfg if self._staged.cfg is not None else self.edge.cfg
 
     def _should_be_armed(self) -> bool:
+        """Whether the laws run (Firmware.armed): armed, started, a mission, MISSION or HOLD selected."""
         svc = self.service
-        return svc.armed and svc.mission_started and self._has_mission
+        return svc.armed and svc.mission_started and self._has_mission and svc.mode_request in RUNNING_MODES
+
+    def selected_mode(self) -> AutopilotMode:
+        """The mode to report while the vehicle has a valid stream and is not complete or in failsafe."""
+        svc = self.service
+        if not (svc.armed and svc.mission_started and self._has_mission):
+            return AutopilotMode.STANDBY
+        return svc.mode_request
+
+    @property
+    def holding(self) -> bool:
+        return self._holding
+
+    def _follow_hold(self) -> None:
+        """Enter HOLD (build its track from the last latched sample) or leave it (back to the mission)."""
+        want = self.service.mode_request == AutopilotMode.HOLD
+        if want == self._holding or self.edge is None:
+            return
+        if not want:
+            self._holding = False
+            cfg, self._mission_cfg = self._mission_cfg, None
+            self._staged = _Staged(cfg=cfg, restart=True, leg=self._resume_leg)
+            self.counters["holds_left"] += 1
+            return
+        nav = self.edge.firmware.latched
+        if nav is None or not self._has_mission:
+            return                              # engaged once a sample has been latched (and armed)
+        base = self._base_cfg()
+        points = hold_track(nav)
+        try:
+            if points is None:
+                raise MissionError("the position is unknown or within "
+                                   f"{HOLD_TRACK_MIN_M:.0f} m of the edge of the mission area")
+            cfg = build_frame_config(Mission.from_points(points), base.params, base.gains, arith=base.arith)
+        except (MissionError, ValueError, TypeError, ArithmeticError) as exc:
+            self.counters["holds_refused"] += 1
+            self.service.statustext(SEVERITY_ERROR, f"hold not possible: {exc}; surfacing")
+            self.service.commands.mode_request = AutopilotMode.SURFACE
+            return
+        info = self.edge.firmware.last_info
+        self._resume_leg = self._staged.leg if self._staged.leg is not None else (
+            info.leg_index if info is not None else 0)
+        self._mission_cfg = base
+        self._holding = True
+        self._staged = _Staged(cfg=cfg, restart=True, leg=None)
+        self.counters["holds_entered"] += 1
+        self.service.statustext(SEVERITY_NOTICE, f"HOLD: heading {math.degrees(nav.heading_rad) % 360:.0f} deg, "
+                                                 f"depth {points[0][2]:.1f} m at the cruise speed")
 
     def _prepare_params(self, params) -> None:
         base = self._base_cfg()
@@ -188,6 +277,13 @@ class GcsBridge:
         except (ValueError, TypeError, ArithmeticError) as exc:
             self._refuse_params(base.params, str(exc))
             return
+        if self._holding and self._mission_cfg is not None:
+            try:
+                self._mission_cfg = build_frame_config(self._mission_cfg.mission, params, base.gains,
+                                                       arith=base.arith)
+            except (ValueError, TypeError, ArithmeticError) as exc:
+                self._refuse_params(base.params, str(exc))
+                return
         self._staged.cfg = cfg
         self.counters["param_sets_prepared"] += 1
         if params["WP_RADIUS_M"] != base.params["WP_RADIUS_M"]:
@@ -211,9 +307,13 @@ class GcsBridge:
             cfg = build_frame_config(update.mission, base.params, base.gains, arith=base.arith)
         except (ValueError, TypeError, ArithmeticError) as exc:
             self.counters["missions_refused"] += 1
-            self.service.restore_mission(base.mission if self._has_mission else None, str(exc))
+            flown = self._mission_cfg if self._holding and self._mission_cfg is not None else base
+            self.service.restore_mission(flown.mission if self._has_mission else None, str(exc))
             return
-        self._staged = _Staged(cfg=cfg, restart=True, leg=None)
+        if self._holding:
+            self._mission_cfg, self._resume_leg = cfg, 0      # flown from its start when HOLD is left
+        else:
+            self._staged = _Staged(cfg=cfg, restart=True, leg=None)
         self._has_mission = True
         self.counters["missions_prepared"] += 1
         self.service.statustext(SEVERITY_NOTICE, f"new mission of {len(update.mission.waypoints)} waypoints: "

@@ -201,13 +201,15 @@ class HilEdge:
             return AutopilotMode.COMPLETE
         if self.in_failsafe:
             return AutopilotMode.FAILSAFE
+        if self.gcs is not None:
+            return self.gcs.selected_mode()
         if not self.firmware.armed:
             return AutopilotMode.STANDBY
         return AutopilotMode.MISSION
 
     def send_heartbeat(self) -> None:
         mode = self.mode()
-        armed = self.firmware.armed and mode in (AutopilotMode.MISSION, AutopilotMode.FAILSAFE)
+        armed = self.firmware.armed and mode in (AutopilotMode.MISSION, AutopilotMode.FAILSAFE, AutopilotMode.HOLD)
         self.endpoint.send(autopilot_heartbeat(mode, armed=armed))
         self.counters.heartbeats_sent += 1
 
