@@ -34,8 +34,10 @@ taken at REQUEST_LIST, so an upload that lands meanwhile cannot mix two missions
 request past the end gets MAV_MISSION_INVALID_SEQUENCE. Fence and rally lists are empty (count 0).
 Clear (MISSION_CLEAR_ALL, or an upload of 0 items or of home alone) -> ACK; refused with
 MAV_MISSION_DENIED while `clear_guard()` returns a reason (the service refuses it while armed).
-Current item (MISSION_SET_CURRENT, MISSION_CURRENT): item k >= 2 is the end of leg k-2, the waypoint
-being steered to; item 1, the start of the first leg, means "leg 0". Accepted requests are queued for
+Numbering (gcs_mission_items): item k is Mission.waypoints[k]; an uploaded item 0 in an absolute frame
+is home (a QGC WPL file's first line) and the waypoints are then items 1..N of that upload.
+Current item (MISSION_SET_CURRENT, MISSION_CURRENT): item k >= 1 is the end of leg k-1, the waypoint
+being steered to; item 0, the start of the first leg, means "leg 0". Accepted requests are queued for
 the autopilot (`take_leg_request`) and answered with MISSION_CURRENT; refused ones with a note and the
 unchanged MISSION_CURRENT.
 """
@@ -51,10 +53,10 @@ from autopilot.geo import GeoOrigin
 from autopilot.mission import MAX_WAYPOINTS, Mission
 from firmware_iface.gcs_common import (SEVERITY_ERROR, SEVERITY_INFO, SEVERITY_NOTICE, SEVERITY_WARNING, TextNote,
                                        enum_name, sender)
-from firmware_iface.gcs_mission_items import (check_home_item, item_message, items_of_mission,
+from firmware_iface.gcs_mission_items import (check_home_item, is_home_item, item_message, items_of_mission,
                                               mission_from_points, waypoint_from_item, wire_item)
 
-MAX_ITEMS = MAX_WAYPOINTS + 1          # home + the waypoints a Mission may hold
+MAX_ITEMS = MAX_WAYPOINTS + 1          # an uploaded home (item 0 in an absolute frame) + the waypoints
 TYPE_MISSION = mavlink.MAV_MISSION_TYPE_MISSION
 TYPE_ALL = mavlink.MAV_MISSION_TYPE_ALL
 UNKNOWN_TOTAL = 0xFFFF                  # MISSION_CURRENT.total when there is no mission
@@ -106,6 +108,7 @@ class _Upload:
     deadline_us: int
     retries: int = 0
     legacy: bool = False
+    has_home: bool = False
 
 
 @dataclass
@@ -134,7 +137,7 @@ class MissionProtocol:
         self._last_upload: tuple | None = None      # (peer, count, code, finished_us)
         self._update: MissionUpdate | None = None
         self._leg_request: int | None = None
-        self._current_item = 2 if mission is not None else 0
+        self._current_item = 1 if mission is not None else 0
         self._complete = False
         self.run_state = run_state if run_state is not None else (lambda: mavlink.MISSION_STATE_NOT_STARTED)
         self.counters: Counter = Counter()
@@ -148,7 +151,7 @@ class MissionProtocol:
 
     @property
     def item_count(self) -> int:
-        """Items of the mission in force, home included."""
+        """Items of the mission in force (its waypoints: home is not an item)."""
         return len(self._items)
 
     @property
@@ -167,7 +170,7 @@ class MissionProtocol:
         self._items = items_of_mission(mission, self.home)
         self._update = None
         self._leg_request = None
-        self._current_item = 2 if mission is not None else 0
+        self._current_item = 1 if mission is not None else 0
         self._complete = False
         self.counters["restored"] += 1
 
@@ -181,11 +184,11 @@ class MissionProtocol:
         """Ask to steer to item `seq`; None when accepted (queued), else the reason it is refused."""
         if self._mission is None:
             return "no mission"
-        if isinstance(seq, bool) or not isinstance(seq, int) or not 1 <= seq < len(self._items):
-            return f"item {seq!r} is not a waypoint of the mission (1..{len(self._items) - 1})"
-        leg = max(seq - 2, 0)
+        if isinstance(seq, bool) or not isinstance(seq, int) or not 0 <= seq < len(self._items):
+            return f"item {seq!r} is not a waypoint of the mission (0..{len(self._items) - 1})"
+        leg = max(seq - 1, 0)
         self._leg_request = leg
-        self._current_item = leg + 2
+        self._current_item = leg + 1
         self._complete = False
         self.counters["set_current_accepted"] += 1
         return None
@@ -195,26 +198,26 @@ class MissionProtocol:
         the current item changes. Ignored while a change for the autopilot is still pending."""
         if self._mission is None or self._update is not None or self._leg_request is not None:
             return []
-        item = min(leg_index + 2, len(self._items) - 1)
+        item = min(leg_index + 1, len(self._items) - 1)
         if (item, mission_complete) == (self._current_item, self._complete):
             return []
         self._current_item, self._complete = item, mission_complete
         return [self.mission_current_message()]
 
     def mission_current_message(self):
-        """MISSION_CURRENT: seq = item steered to, total = waypoint count (home excluded, so the last
-        item has seq == total; UINT16_MAX without a mission), mission_state, mission_mode."""
+        """MISSION_CURRENT: seq = item steered to, total = item count (UINT16_MAX without a mission),
+        mission_state, mission_mode."""
         if self._mission is None:
             state, seq, total = mavlink.MISSION_STATE_NO_MISSION, 0, UNKNOWN_TOTAL
         else:
             state = mavlink.MISSION_STATE_COMPLETE if self._complete else self.run_state()
-            seq, total = self._current_item, len(self._items) - 1
+            seq, total = self._current_item, len(self._items)
         mode = 1 if state == mavlink.MISSION_STATE_ACTIVE else 2
         return mavlink.MAVLink_mission_current_message(seq=seq, total=total, mission_state=state, mission_mode=mode)
 
     def item_reached_message(self, waypoint_index: int):
-        """MISSION_ITEM_REACHED for Mission.waypoints[waypoint_index] (item waypoint_index + 1)."""
-        return mavlink.MAVLink_mission_item_reached_message(seq=waypoint_index + 1)
+        """MISSION_ITEM_REACHED for Mission.waypoints[waypoint_index] (item waypoint_index)."""
+        return mavlink.MAVLink_mission_item_reached_message(seq=waypoint_index)
 
     # ---- inbound -----------------------------------------------------------------------------------
     def handle(self, msg, now_us: int) -> list:
@@ -288,7 +291,8 @@ class MissionProtocol:
         self.counters["items_received"] += 1
         item = wire_item(msg)
         out: list = []
-        if seq == 0:
+        if is_home_item(item):
+            up.has_home = True
             fault, note = check_home_item(item, self.home)
             if note is not None:
                 out.append(TextNote(SEVERITY_NOTICE, note))
@@ -311,15 +315,18 @@ class MissionProtocol:
             out = self._clear(up.peer, TYPE_MISSION)
             self._last_upload = (up.peer, up.count, out[0].type, now_us)
             return out
-        mission, fault = mission_from_points(up.points)
+        mission, fault = mission_from_points(up.points, first_seq=1 if up.has_home else 0)
         if fault is not None:
             return self._fail(up, fault.code, fault.text, now_us)
         self._upload = None
         self._last_upload = (up.peer, up.count, ACCEPTED, now_us)
         self._install(mission, up.peer)
         self.counters["uploads_accepted"] += 1
+        self.counters["uploads_with_home" if up.has_home else "uploads_without_home"] += 1
+        how = "item 0 taken as home, items 1.." if up.has_home else "items 0.."
         return [self._ack(up.peer, ACCEPTED),
-                TextNote(SEVERITY_INFO, f"mission accepted: {len(mission.waypoints)} waypoints")]
+                TextNote(SEVERITY_INFO, f"mission accepted: {len(mission.waypoints)} waypoints ({how}"
+                                        f"{up.count - 1})")]
 
     def _stray_item(self, msg, peer: tuple, mtype: int, now_us: int) -> list:
         last = self._last_upload
@@ -427,7 +434,7 @@ class MissionProtocol:
         self._items = items_of_mission(mission, self.home)
         self._update = MissionUpdate(mission=mission, item_count=len(self._items), source=peer)
         self._leg_request = None
-        self._current_item = 2 if mission is not None else 0
+        self._current_item = 1 if mission is not None else 0
         self._complete = False
 
     def _ack(self, peer: tuple, code: int, mtype: int = TYPE_MISSION):

@@ -1,10 +1,13 @@
 """Mission items on the MAVLink wire <-> the autopilot's Mission (waypoints in NED about home).
 
-Numbering follows QGroundControl and MAVProxy for the mission type: item 0 is home, items 1..N are the
-waypoints, item 1 being the start of the first leg (Mission.waypoints[0]). Home is the vehicle's: the
-origin of its NED frame, given by the HIL contract / mission file at start-up. An uploaded item 0 is
-checked for shape and otherwise ignored (as ArduPilot ignores it), so a ground station that plans with
-a different home cannot move the origin under the navigation; a note says so when they differ.
+Numbering, the generic autopilot's convention (mavlink.io's mission page; what QGroundControl and MAVSDK
+use for a non-ArduPilot vehicle): item k is Mission.waypoints[k], item 0 the start of the first leg, and
+home is not a mission item (HOME_POSITION carries it). For ArduPilot-style uploads (MAVProxy's `wp load`
+of a QGC WPL file, whose first line is home) an uploaded item 0 in an absolute frame (0 GLOBAL, 5
+GLOBAL_INT: how those files and ArduPilot give home) is taken as home (`is_home_item`): checked for shape
+and otherwise ignored (as ArduPilot ignores it), so a ground station that plans with a different home
+cannot move the origin under the navigation; a note says so when they differ. An item 0 in a relative
+frame is the first waypoint. Home is the vehicle's: the origin of its NED frame.
 
 Accepted for every item: command 16 (MAV_CMD_NAV_WAYPOINT), frames 0 GLOBAL, 3 GLOBAL_RELATIVE_ALT and
 their _INT variants 5, 6 (in either message: MISSION_ITEM_INT carries degE7, MISSION_ITEM float degrees).
@@ -15,8 +18,10 @@ used: WP_RADIUS_M applies to every waypoint and the heading comes from the guida
 Each refusal is an `ItemFault` with the MAV_MISSION_RESULT code a ground station expects and a text
 naming the item and the field.
 
-Download items are normalised: home in frame 0, waypoints in frame 3 with depth as negative relative
-altitude, param1..4 = 0 — what the vehicle will fly, whatever frame the upload used.
+Download items are normalised: the waypoints from item 0, in frame 6 (GLOBAL_RELATIVE_ALT_INT) in
+MISSION_ITEM_INT and 3 (GLOBAL_RELATIVE_ALT) in the legacy MISSION_ITEM, depth as negative relative
+altitude, param1..4 = 0, item 0 current: what the vehicle will fly, whatever frame the upload used
+(MAVSDK's mission plugin downloads frame 6 only).
 """
 from __future__ import annotations
 
@@ -105,6 +110,12 @@ def _shape_fault(item: WireItem) -> ItemFault | None:
     return None
 
 
+def is_home_item(item: WireItem) -> bool:
+    """An uploaded item is home (ArduPilot's and the QGC WPL files' convention) when it is item 0 in an
+    absolute frame; any other item is a waypoint."""
+    return item.seq == 0 and item.frame in ABSOLUTE_FRAMES
+
+
 def check_home_item(item: WireItem, home: GeoOrigin) -> tuple[ItemFault | None, str | None]:
     """(fault, note) for an uploaded item 0: a fault refuses the upload; a note (position differs from
     the vehicle's home, which stays the origin) is for the operator."""
@@ -143,19 +154,21 @@ def waypoint_from_item(item: WireItem, home: GeoOrigin) -> tuple[tuple | None, I
     return (north, east, depth), None
 
 
-def mission_from_points(points: list) -> tuple[Mission | None, ItemFault | None]:
-    """The validated Mission for the waypoints of items 1..N, or the fault (zero-length or too steep
-    legs, too few waypoints) as MAV_MISSION_INVALID, its text in item numbers."""
+def mission_from_points(points: list, first_seq: int = 1) -> tuple[Mission | None, ItemFault | None]:
+    """The validated Mission for the waypoints of items first_seq.. (1 after an uploaded home, else 0), or
+    the fault (zero-length or too steep legs, too few waypoints) as MAV_MISSION_INVALID, its text in
+    item numbers."""
     try:
         return Mission.from_points(points), None
     except MissionError as exc:
-        return None, ItemFault(MISSION_INVALID, _in_items(str(exc)))
+        return None, ItemFault(MISSION_INVALID, _in_items(str(exc), first_seq))
 
 
-def _in_items(text: str) -> str:
-    """A Mission error (waypoint numbers from 0) in the ground station's item numbers (home = 0)."""
+def _in_items(text: str, first_seq: int = 1) -> str:
+    """A Mission error (waypoint numbers from 0) in the ground station's item numbers."""
     return re.sub(r"waypoints? (\d+)(?: -> (\d+))?",
-                  lambda m: f"item {int(m[1]) + 1}" + (f" -> {int(m[2]) + 1}" if m[2] else ""), text)
+                  lambda m: f"item {int(m[1]) + first_seq}" + (f" -> {int(m[2]) + first_seq}" if m[2] else ""),
+                  text)
 
 
 def home_item(home: GeoOrigin) -> WireItem:
@@ -166,21 +179,25 @@ def home_item(home: GeoOrigin) -> WireItem:
 
 
 def items_of_mission(mission: Mission | None, home: GeoOrigin) -> tuple:
-    """Every item a download returns: home, then each waypoint in frame 3 (alt = -depth)."""
-    items = [home_item(home)]
+    """Every item a download returns: each waypoint from item 0, relative altitude (alt = -depth); none
+    without a mission."""
     if mission is None:
-        return tuple(items)
-    for seq, wp in enumerate(mission.waypoints, start=1):
+        return ()
+    items = []
+    for seq, wp in enumerate(mission.waypoints):
         lat, lon, alt = ned_to_geodetic(home, wp.north_m, wp.east_m, wp.depth_m)
         items.append(WireItem(seq=seq, frame=mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, command=CMD_NAV_WAYPOINT,
-                              current=0, autocontinue=1, param1=0.0, param2=0.0, param3=0.0, param4=0.0,
-                              lat_deg=lat, lon_deg=lon, alt_m=alt - home.alt_m))
+                              current=1 if seq == 0 else 0, autocontinue=1, param1=0.0, param2=0.0, param3=0.0,
+                              param4=0.0, lat_deg=lat, lon_deg=lon, alt_m=alt - home.alt_m))
     return tuple(items)
 
 
 def item_message(item: WireItem, target: tuple[int, int], as_int: bool):
     """MISSION_ITEM_INT (degE7, rounded) or legacy MISSION_ITEM (float degrees) for `item`, to `target`."""
-    fields = dict(target_system=target[0], target_component=target[1], seq=item.seq, frame=item.frame,
+    frame = item.frame
+    if as_int and frame == mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT:
+        frame = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT       # what MAVSDK's mission plugin accepts
+    fields = dict(target_system=target[0], target_component=target[1], seq=item.seq, frame=frame,
                   command=item.command, current=item.current, autocontinue=item.autocontinue,
                   param1=item.param1, param2=item.param2, param3=item.param3, param4=item.param4,
                   z=item.alt_m, mission_type=mavlink.MAV_MISSION_TYPE_MISSION)

@@ -201,7 +201,7 @@ class GcsService:
         if waypoint_index < 0:
             return
         self._emit([self.missions.item_reached_message(waypoint_index),
-                    TextNote(SEVERITY_INFO, f"reached waypoint {waypoint_index} (item {waypoint_index + 1})")])
+                    TextNote(SEVERITY_INFO, f"reached waypoint {waypoint_index} (item {waypoint_index})")])
 
     def notify_failsafe(self, on: bool, reason: str = "") -> None:
         """Failsafe engaged (on) or left; a STATUSTEXT and a HEARTBEAT at once, only on a change."""

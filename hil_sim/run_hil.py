@@ -154,7 +154,7 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
         ap_argv = [python, "-m", "autopilot.app.cli", "--link", autopilot_url, "--mission",
                    str(scenario.mission_path), "--gains", setup.gains, "--arith", setup.arith, mode,
                    "--out", str(out_dir), "--ready-file", str(ready_path),
-                   "--exit-on-complete", "--exit-when-sim-stops",
+                   "--exit-on-complete", "--exit-when-sim-stops", "--arm-at-start", "--store", "none",
                    "--parent-pid", str(os.getpid()), "--param", f"SPD_CRUISE_M_S={scenario.speed_command_m_s!r}",
                    "--gcs", gcs]
         for name, value in setup.param_overrides:

@@ -1,13 +1,24 @@
 """`auv-autopilot`: the firmware process of the HIL bench (docs/hil-interface.md, docs/hil-bench.md).
 
-    auv-autopilot --link udpin:127.0.0.1:14560 --mission hil_sim/scenarios/paper.waypoints
-                  [--lockstep | --realtime] [--gains NAME] [--arith float|fixed] [--param NAME=VALUE ...]
+    auv-autopilot --link udpin:127.0.0.1:14560 [--mission hil_sim/scenarios/paper.waypoints] [--home LAT,LON[,ALT]]
+                  [--store DIR|none] [--arm-at-start] [--lockstep | --realtime] [--gains NAME] [--arith float|fixed] [--param NAME=VALUE ...]
                   [--params FILE] [--params-out FILE] [--gcs URL|none]
                   [--out DIR] [--duration-s S] [--exit-on-complete]
                   [--fault SPEC] [--signing-key FILE] [--gcs-signing-key FILE] [--gcs-sysids LIST]
 
-The composition root: parse the command line, load the mission (QGC WPL), parameters (defaults, then
---params FILE, then each --param) and gains, open the HIL link and the ground-station link (--gcs,
+Safe boot: the vehicle boots disarmed and not started (planes neutral, propeller stopped) until a ground
+station arms it and starts the mission; `--arm-at-start` boots armed and started (the bench's way: it flies
+without a ground station). The mission may come from --mission, else from the store, else from a ground
+station later (no mission: arming is refused). The store (--store DIR, default
+$XDG_STATE_HOME/auv-autopilot or ~/.local/state/auv-autopilot; `none` disables it;
+firmware_iface/persistent_store.py) keeps the last accepted mission, its home and the parameters across
+restarts; a corrupt store is refused (exit 2, one line) and never half-loaded. Home: --home, else the
+mission file's item 0, else the store's, else 36.80 N 121.90 W at 0 m (docs/ground-station.md §1.1).
+A mission file whose item 0 is in a relative frame (a download saved by MAVProxy's `wp save` from this
+vehicle, which has no home item) is read as waypoints about that home.
+
+The composition root: parse the command line, load the mission (QGC WPL), parameters (defaults, then the
+store's, then --params FILE, then each --param) and gains, open the HIL link and the ground-station link (--gcs,
 default udpout:127.0.0.1:14550; a GcsService with the mission file's home, autopilot/app/gcs_link.py),
 wire the Firmware into the HIL edge of the chosen mode, run, and write frames.csv, autopilot_stats.json,
 gcs.tlog and autopilot_hil.tlog into --out. Parameters a ground station changes are saved to --params-out,
@@ -28,6 +39,10 @@ from pathlib import Path
 
 PROG = "auv-autopilot"
 DEFAULT_GCS_URL = "udpout:127.0.0.1:14550"
+DEFAULT_HOME = (36.80, -121.90, 0.0)        # docs/hil-bench.md: the reference scenarios' home
+# The FrameConfig needs a mission to exist; booted without one, the vehicle holds this unflown placeholder:
+# no law runs until a mission is taken (arming is refused without a mission).
+NO_MISSION_PLACEHOLDER = ((0.0, 0.0, 1.0), (100.0, 0.0, 1.0))
 
 
 class UsageError(Exception):
@@ -45,7 +60,18 @@ def build_parser() -> argparse.ArgumentParser:
     p = _OneLineParser(prog=PROG, description="The AUV autopilot firmware as a HIL process.")
     p.add_argument("--link", required=True, metavar="URL",
                    help="HIL link: udpin:HOST:PORT, udpout:HOST:PORT, tcp:/tcpin:HOST:PORT, DEVICE,BAUD")
-    p.add_argument("--mission", required=True, type=Path, metavar="FILE", help="mission, QGC WPL 110 file")
+    p.add_argument("--mission", type=Path, metavar="FILE",
+                   help="mission, QGC WPL 110 file (default: the store's, else none until a ground station "
+                        "uploads one)")
+    p.add_argument("--home", metavar="LAT,LON[,ALT]",
+                   help="home (NED origin) in degrees and metres when no mission file gives it (default: the "
+                        "store's, else 36.80,-121.90,0)")
+    p.add_argument("--store", metavar="DIR|none",
+                   help="keep the last accepted mission and parameters here across restarts (default "
+                        "$XDG_STATE_HOME/auv-autopilot or ~/.local/state/auv-autopilot; 'none' disables)")
+    p.add_argument("--arm-at-start", action="store_true",
+                   help="boot armed with the mission started (the bench); default: boot disarmed, a ground "
+                        "station arms and starts")
     p.add_argument("--gains", default="nps_auv_u1p5", help="gains file name or path (default nps_auv_u1p5)")
     p.add_argument("--arith", choices=("float", "fixed"), default="float", help="arithmetic of the laws")
     mode = p.add_mutually_exclusive_group()
@@ -111,21 +137,70 @@ def load_frame_config(args):
     return load_setup(args)[0]
 
 
-def load_setup(args):
-    """(FrameConfig, home GeoOrigin of the mission file) for the command line; UsageError naming the bad
-    option, file or line."""
-    from autopilot.frame import build_frame_config
-    from autopilot.gains import GainsError
+def parse_home(text: str):
+    """LAT,LON[,ALT] -> GeoOrigin; UsageError naming the value."""
+    from autopilot.geo import make_origin
+    parts = [t.strip() for t in text.split(",")]
+    try:
+        if len(parts) not in (2, 3):
+            raise ValueError("expected LAT,LON or LAT,LON,ALT")
+        values = [float(t) for t in parts] + ([0.0] if len(parts) == 2 else [])
+        return make_origin(*values)
+    except ValueError as exc:
+        raise UsageError(f"--home {text!r}: {exc}") from None
+
+
+def parse_mission_text(text: str, home):
+    """MissionFile of QGC WPL text. Item 0 in an absolute frame is home (the file's convention); item 0 in
+    a relative frame (3, 6: a home-less download saved from this vehicle) makes every item a waypoint about
+    `home` (GeoOrigin, required then)."""
     from autopilot.mission import MissionError
     from autopilot.mission_file import parse_qgc_wpl
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    fields = lines[1].split() if len(lines) > 1 else []
+    if len(fields) == 12 and fields[2] in ("3", "6"):
+        if home is None:
+            raise MissionError("item 0 is in a relative frame (a file without a home line): give --home")
+        rows = [lines[0], "\t".join(["0", "1", "0", "16", "0", "0", "0", "0", f"{home.lat_deg:.10f}",
+                                      f"{home.lon_deg:.10f}", f"{home.alt_m:.6f}", "1"])]
+        for i, line in enumerate(lines[1:], start=1):
+            rows.append("\t".join([str(i)] + line.split()[1:]))
+        text = "\n".join(rows) + "\n"
+    return parse_qgc_wpl(text)
+
+
+def open_store(args):
+    """PersistentStore for --store (None for 'none')."""
+    from firmware_iface.persistent_store import PersistentStore, default_store_dir
+    value = getattr(args, "store", None)
+    if value is not None and value.strip().lower() == "none":
+        return None
+    return PersistentStore(Path(value) if value is not None else default_store_dir())
+
+
+def load_setup(args):
+    """(FrameConfig, home GeoOrigin, has_mission, store or None) for the command line; UsageError naming the
+    bad option, file, line or store."""
+    from autopilot.frame import build_frame_config
+    from autopilot.gains import GainsError
+    from autopilot.mission import Mission, MissionError
     from autopilot.params import ParamError, ParamSet
     from firmware_iface.gcs_param_file import ParamFileError, load_param_file
+    from firmware_iface.persistent_store import StoreError
 
+    store = open_store(args)
     try:
-        text = args.mission.read_text()
-    except OSError as exc:
-        raise UsageError(f"--mission {args.mission}: {exc.strerror or exc}") from exc
-    params = ParamSet.default()
+        saved = store.load() if store is not None else None
+    except StoreError as exc:
+        raise UsageError(f"--store: {exc}; move it away (or pass --store none) to boot without it") from exc
+    home = parse_home(args.home) if getattr(args, "home", None) else None
+    text = None
+    if args.mission is not None:
+        try:
+            text = args.mission.read_text()
+        except OSError as exc:
+            raise UsageError(f"--mission {args.mission}: {exc.strerror or exc}") from exc
+    params = saved.params if saved is not None else ParamSet.default()
     params_file = getattr(args, "params", None)
     if params_file is not None:
         try:
@@ -133,12 +208,26 @@ def load_setup(args):
         except ParamFileError as exc:
             raise UsageError(f"--params {exc}") from exc
     try:
-        parsed = parse_qgc_wpl(text)
+        if text is not None:
+            fallback = home or (saved.home if saved is not None else None)
+            parsed = parse_mission_text(text, fallback if fallback is not None else _default_home())
+            mission, home = parsed.mission, home or parsed.home
+        elif saved is not None and saved.mission is not None:
+            mission, home = saved.mission, home or saved.home
+        else:
+            mission = None
+            home = home or (saved.home if saved is not None else _default_home())
         for name, value in parse_params(args.param).items():
             params = params.with_value(name, value)
-        return build_frame_config(parsed.mission, params, args.gains, arith=args.arith), parsed.home
+        flown = mission if mission is not None else Mission.from_points(NO_MISSION_PLACEHOLDER)
+        return build_frame_config(flown, params, args.gains, arith=args.arith), home, mission is not None, store
     except (MissionError, ParamError, GainsError, ValueError) as exc:
         raise UsageError(str(exc)) from exc
+
+
+def _default_home():
+    from autopilot.geo import make_origin
+    return make_origin(*DEFAULT_HOME)
 
 
 def check_link_options(args) -> None:
@@ -203,7 +292,13 @@ def main(argv=None) -> int:
     try:
         if args.duration_s is not None and not (args.duration_s > 0 and args.duration_s < 1e7):
             raise UsageError(f"--duration-s {args.duration_s}: must be a positive number of seconds")
-        cfg, home = load_setup(args)
+        cfg, home, has_mission, store = load_setup(args)
+        if not has_mission and args.gcs.strip().lower() == "none":
+            raise UsageError("no mission (--mission, or one in the store) and --gcs none: nothing could ever "
+                             "give the vehicle one")
+        if not args.arm_at_start and args.gcs.strip().lower() == "none":
+            raise UsageError("--gcs none without --arm-at-start: the vehicle boots disarmed and nothing could "
+                             "ever arm it")
         check_link_options(args)
         from firmware_iface.fault_injection import wrap_link
         from firmware_iface.links import LinkOpenError, open_link
@@ -227,7 +322,7 @@ def main(argv=None) -> int:
     stop = StopFlag().install()
     if args.parent_pid is not None:
         die_with_parent(args.parent_pid)
-    return _serve(args, cfg, home, link, gcs_link, stop)
+    return _serve(args, cfg, home, link, gcs_link, stop, has_mission, store)
 
 
 def _open_tlog(out: Path | None, name: str):
@@ -238,7 +333,7 @@ def _open_tlog(out: Path | None, name: str):
     return TlogWriter(out / name)
 
 
-def _gcs_bridge(args, cfg, home, gcs_link, tlog):
+def _gcs_bridge(args, cfg, home, gcs_link, tlog, has_mission=True, store=None):
     """(GcsBridge, allow-list or None, LinkSigning or None): the GcsService on the --gcs link, with the
     process's parameters, mission and home, behind --gcs-sysids and --gcs-signing-key."""
     from autopilot.app.gcs_link import GcsBridge
@@ -253,11 +348,12 @@ def _gcs_bridge(args, cfg, home, gcs_link, tlog):
     # The allow-list first: a frame from a foreign system id is refused before its signature is checked.
     allow = attach_sysid_allowlist(endpoint, args.gcs_sysids)
     signing = attach_signing(endpoint, args.gcs_signing_key, policy="gcs")
-    service = GcsService(endpoint, cfg.params, cfg.mission, home)
-    return GcsBridge(service, params_path=args.params_out or args.params), allow, signing
+    service = GcsService(endpoint, cfg.params, cfg.mission if has_mission else None, home,
+                         armed=args.arm_at_start, mission_started=args.arm_at_start)
+    return GcsBridge(service, params_path=args.params_out or args.params, store=store), allow, signing
 
 
-def _serve(args, cfg, home, link, gcs_link, stop) -> int:
+def _serve(args, cfg, home, link, gcs_link, stop, has_mission=True, store=None) -> int:
     from firmware_iface.codec import MavEndpoint
     from firmware_iface.hil_contract import AUTOPILOT_COMPONENT_ID, AUTOPILOT_SYSTEM_ID
     from firmware_iface.signing import attach_signing
@@ -278,7 +374,7 @@ def _serve(args, cfg, home, link, gcs_link, stop) -> int:
         if gcs_link is not None:
             gcs_tlog = _open_tlog(args.out, "gcs.tlog")
             tlogs.append(gcs_tlog)
-            gcs, gcs_allow, gcs_signing = _gcs_bridge(args, cfg, home, gcs_link, gcs_tlog)
+            gcs, gcs_allow, gcs_signing = _gcs_bridge(args, cfg, home, gcs_link, gcs_tlog, has_mission, store)
         if args.lockstep:
             from autopilot.app.hil_lockstep import LockstepEdge
             edge = LockstepEdge(endpoint, cfg, now_ns=time.monotonic_ns, perf_ns=time.perf_counter_ns, gcs=gcs)
@@ -296,11 +392,14 @@ def _serve(args, cfg, home, link, gcs_link, stop) -> int:
                 gc_guard.freeze()
         if args.ready_file is not None:
             _write_ready_file(args.ready_file, link)
-        logging.getLogger(PROG).info("serving %s in %s (mission of %d waypoints), ground station %s", link.url,
-                                     "lockstep" if args.lockstep else "real time", len(cfg.mission.waypoints),
-                                     gcs_link.url if gcs_link is not None else "none")
+        logging.getLogger(PROG).info("serving %s in %s (%s), ground station %s, %s, store %s", link.url,
+                                     "lockstep" if args.lockstep else "real time",
+                                     f"mission of {len(cfg.mission.waypoints)} waypoints" if has_mission
+                                     else "no mission yet", gcs_link.url if gcs_link is not None else "none",
+                                     "armed at start" if args.arm_at_start else "disarmed until armed",
+                                     store.path if store is not None else "none")
         from autopilot.frame import describe_short_legs, legs_within_capture_radius
-        short = legs_within_capture_radius(cfg.mission, cfg.params)
+        short = legs_within_capture_radius(cfg.mission, cfg.params) if has_mission else []
         if short:
             logging.getLogger(PROG).warning(describe_short_legs(short, cfg.params["WP_RADIUS_M"]))
         reason = edge.run(stop, duration_s=args.duration_s, exit_on_complete=args.exit_on_complete,

@@ -52,6 +52,7 @@ from autopilot.mission import MAX_OFFSET_M, Mission, MissionError
 from firmware_iface.gcs_common import SEVERITY_ERROR, SEVERITY_NOTICE, SEVERITY_WARNING
 from firmware_iface.gcs_param_file import format_param_file
 from firmware_iface.hil_messages import AutopilotMode
+from firmware_iface.persistent_store import StoredState, StoreError
 
 log = logging.getLogger("auv-autopilot")
 
@@ -114,8 +115,9 @@ class LockstepGcsClock:
 class GcsBridge:
     """A GcsService applied to one HIL edge's Firmware; see the module docstring."""
 
-    def __init__(self, service, *, params_path: Path | None = None) -> None:
+    def __init__(self, service, *, params_path: Path | None = None, store=None) -> None:
         self.service = service
+        self.store = store          # PersistentStore or None: the accepted mission and parameters, kept
         self.params_path = Path(params_path) if params_path is not None else None
         self.edge = None
         self.counters: Counter = Counter()
@@ -289,6 +291,7 @@ class GcsBridge:
         if params["WP_RADIUS_M"] != base.params["WP_RADIUS_M"]:
             self._warn_short_legs(cfg)
         self._save(params)
+        self._persist(self.service.mission, params)
 
     def _refuse_params(self, in_force, reason: str) -> None:
         self.counters["param_sets_refused"] += 1
@@ -301,6 +304,7 @@ class GcsBridge:
             self._has_mission = False
             self._staged.leg = None
             self.counters["missions_cleared"] += 1
+            self._persist(None, self._base_cfg().params)
             return
         base = self._base_cfg()
         try:
@@ -316,6 +320,7 @@ class GcsBridge:
             self._staged = _Staged(cfg=cfg, restart=True, leg=None)
         self._has_mission = True
         self.counters["missions_prepared"] += 1
+        self._persist(update.mission, base.params)
         self.service.statustext(SEVERITY_NOTICE, f"new mission of {len(update.mission.waypoints)} waypoints: "
                                                  "sequencer restarts at its first leg")
         self._warn_short_legs(cfg)
@@ -338,6 +343,19 @@ class GcsBridge:
             return
         self._reached_upto = leg
         self.counters["legs_steered"] += 1
+
+    def _persist(self, mission, params) -> None:
+        """The mission in force and the parameters into the store (atomic; an error is told, not raised)."""
+        if self.store is None:
+            return
+        try:
+            self.store.save(StoredState(home=self.service.home, mission=mission, params=params))
+        except StoreError as exc:
+            self.counters["store_errors"] += 1
+            log.error("store: %s", exc)
+            self.service.statustext(SEVERITY_ERROR, f"not stored: {exc}")
+            return
+        self.counters["store_saves"] += 1
 
     def _save(self, params) -> None:
         path = self.params_path
