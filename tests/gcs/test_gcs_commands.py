@@ -67,8 +67,8 @@ def test_mission_start_needs_arming_then_starts():
 
 def test_mission_start_at_an_item_queues_its_leg():
     bench = Bench.make()
-    assert ack_of(bench.exchange(command(START, 3.0, 4.0)), START) == A.MAV_RESULT_ACCEPTED
-    assert bench.service.take_leg_request() == 1
+    assert ack_of(bench.exchange(command(START, 2.0, 3.0)), START) == A.MAV_RESULT_ACCEPTED
+    assert bench.service.take_leg_request() == 1          # item 2 (waypoint C) ends leg 1
 
 
 @pytest.mark.parametrize("p1, p2", [(9.0, 0.0), (0.0, 2.0), (1.5, 0.0), (math.inf, 0.0)])
@@ -83,8 +83,9 @@ def test_mission_start_without_a_mission_is_temporarily_rejected():
     assert ack_of(bench.exchange(command(START)), START) == A.MAV_RESULT_TEMPORARILY_REJECTED
 
 
-@pytest.mark.parametrize("seq, result, leg", [(3.0, A.MAV_RESULT_ACCEPTED, 1), (0.0, A.MAV_RESULT_DENIED, None),
-                                              (7.0, A.MAV_RESULT_DENIED, None), (2.5, A.MAV_RESULT_DENIED, None)])
+@pytest.mark.parametrize("seq, result, leg", [(3.0, A.MAV_RESULT_ACCEPTED, 2), (0.0, A.MAV_RESULT_ACCEPTED, 0),
+                                              (4.0, A.MAV_RESULT_DENIED, None), (7.0, A.MAV_RESULT_DENIED, None),
+                                              (2.5, A.MAV_RESULT_DENIED, None)])
 def test_do_set_mission_current(seq, result, leg):
     bench = Bench.make()
     cmd = A.MAV_CMD_DO_SET_MISSION_CURRENT
@@ -115,8 +116,8 @@ def test_a_message_that_cannot_be_requested_is_denied():
 
 def test_an_unknown_command_is_unsupported():
     bench = Bench.make()
-    replies = bench.exchange(command(A.MAV_CMD_DO_SET_MODE, 1.0))
-    assert ack_of(replies, A.MAV_CMD_DO_SET_MODE) == A.MAV_RESULT_UNSUPPORTED
+    replies = bench.exchange(command(A.MAV_CMD_DO_SET_SERVO, 1.0))
+    assert ack_of(replies, A.MAV_CMD_DO_SET_SERVO) == A.MAV_RESULT_UNSUPPORTED
     assert "not supported" in texts(replies)
 
 
@@ -135,7 +136,7 @@ def test_a_command_for_another_system_is_ignored_and_counted():
 def test_refused_commands_are_counted_by_command_and_result():
     bench = Bench.make(mission=None, armed=False)
     bench.exchange(command(ARM, 1.0))
-    bench.exchange(command(A.MAV_CMD_DO_SET_MODE))
+    bench.exchange(command(A.MAV_CMD_DO_SET_SERVO))
     assert bench.service.stats()["refused"]["commands"] == {
         "MAV_CMD_COMPONENT_ARM_DISARM:MAV_RESULT_TEMPORARILY_REJECTED": 1,
-        "MAV_CMD_DO_SET_MODE:MAV_RESULT_UNSUPPORTED": 1}
+        "MAV_CMD_DO_SET_SERVO:MAV_RESULT_UNSUPPORTED": 1}

@@ -5,6 +5,7 @@ import math
 
 import pytest
 
+from autopilot.app.cli import parse_mission_text
 from autopilot.mission_file import format_qgc_wpl, parse_qgc_wpl
 from autopilot.params import PARAM_TABLE, ParamSet
 from firmware_iface.gcs_mission import MissionConfig
@@ -38,10 +39,11 @@ def loader_from_file(tmp_path, mission, name="m.waypoints"):
 
 
 def assert_mission(loader, tmp_path, points, tol_m):
-    """The downloaded items, saved by mavwp as MAVProxy's `wp save` would, read back as the points."""
+    """The downloaded items, saved by mavwp as MAVProxy's `wp save` would (item 0 is waypoint A, no home line),
+    read back as the points by auv-autopilot's --mission reader."""
     path = tmp_path / "down.waypoints"
     loader.save(str(path))
-    got = parse_qgc_wpl(path.read_text()).mission.waypoints
+    got = parse_mission_text(path.read_text(), HOME).mission.waypoints
     assert len(got) == len(points)
     for wp, p in zip(got, points):
         assert max(abs(a - b) for a, b in zip(wp.as_tuple(), p)) < tol_m
@@ -175,10 +177,10 @@ def test_duplicate_items_are_absorbed_and_the_upload_completes(link, tmp_path):
 def test_mission_current_and_set_current_over_the_wire(link):
     conn, runner = link
     current = wait_for(conn, "MISSION_CURRENT")
-    assert (current.seq, current.total, current.mission_state) == (2, 4, mavlink.MISSION_STATE_ACTIVE)
+    assert (current.seq, current.total, current.mission_state) == (1, 4, mavlink.MISSION_STATE_ACTIVE)
     conn.waypoint_set_current_send(3)
     assert wait_for(conn, "MISSION_CURRENT", condition=lambda m: m.seq == 3) is not None
-    assert runner.wait_taken("legs") == [1]
+    assert runner.wait_taken("legs") == [2]
 
 
 # ---- parameters ----------------------------------------------------------------------------------
@@ -195,9 +197,9 @@ def test_mavparm_sets_a_value_and_the_autopilot_takes_it(link, capsys):
     params, _ = fetch_params(conn)
     assert params.mavset(conn, "GUID_H_KP", 0.2, retries=3)
     assert read_param(conn, "GUID_H_KP").param_value == pytest.approx(0.2)
-    assert params.mavset(conn, "FS_TIMEOUT_MS", 2500, retries=3)       # an INT32 parameter, sent by value
+    assert params.mavset(conn, "FS_TIMEOUT_MS", 2500, retries=3)       # an integer parameter, sent by value
     msg = read_param(conn, "FS_TIMEOUT_MS")
-    assert (msg.param_value, msg.param_type) == (2500.0, mavlink.MAV_PARAM_TYPE_INT32)
+    assert (msg.param_value, msg.param_type) == (2500.0, mavlink.MAV_PARAM_TYPE_REAL32)
     taken = runner.wait_taken("params", lambda t: bool(t) and t[-1]["FS_TIMEOUT_MS"] == 2500)
     assert taken[-1]["GUID_H_KP"] == 0.2 and taken[-1]["FS_TIMEOUT_MS"] == 2500
 
@@ -255,10 +257,10 @@ def test_arm_disarm_and_mission_start_are_acked(link):
     assert command(mavlink.MAV_CMD_MISSION_START) == mavlink.MAV_RESULT_TEMPORARILY_REJECTED
     assert command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1.0) == mavlink.MAV_RESULT_ACCEPTED
     assert command(mavlink.MAV_CMD_MISSION_START) == mavlink.MAV_RESULT_ACCEPTED
-    assert command(mavlink.MAV_CMD_DO_SET_MODE, 1.0) == mavlink.MAV_RESULT_UNSUPPORTED
+    assert command(mavlink.MAV_CMD_DO_SET_SERVO, 1.0) == mavlink.MAV_RESULT_UNSUPPORTED
     assert command(mavlink.MAV_CMD_REQUEST_MESSAGE, float(mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION)) == 0
     version = wait_for(conn, "AUTOPILOT_VERSION")
-    assert version.capabilities & mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
+    assert version.capabilities & mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
 
 
 def test_telemetry_reaches_the_ground_station(link):

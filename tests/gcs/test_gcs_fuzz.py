@@ -84,12 +84,14 @@ def test_hostile_parameter_sets_are_always_answered_and_the_set_stays_valid(sets
     for name, value, ptype in sets:
         msg = decoded(A.MAVLink_param_set_message(1, 1, name.encode("utf-8")[:16], value, ptype))
         out = proto.handle(msg, 0)
-        values = messages(out)
+        values = [m for m in messages(out) if m.get_type() == "PARAM_VALUE"]
+        errors = [m for m in messages(out) if m.get_type() == "PARAM_ERROR"]
         if msg.param_id in {d.name for d in PARAM_TABLE}:
             assert len(values) == 1 and values[0].param_id == msg.param_id
             assert values[0].param_value == values[0].param_value or False     # never a NaN echo
+            assert len(errors) <= 1
         else:
-            assert values == []
+            assert values == [] and len(errors) == 1
         ParamSet(values=proto.params.values)           # re-validates every value
     assert proto.counters["sets_accepted"] + sum(proto.refused.values()) == len(sets)
 
@@ -108,5 +110,5 @@ def test_a_good_upload_with_hostile_traffic_mixed_in_ends_accepted_or_refused_ne
     proto = MissionProtocol(HOME, PAPER, system_id=1, component_id=1, config=FAST)
     for update in replay_mission_traffic(proto, script):
         if update is not None and update.mission is not None:   # a mission handed over is exactly the items received
-            assert len(update.mission.waypoints) == update.item_count - 1
+            assert len(update.mission.waypoints) == update.item_count
     assert proto.mission is PAPER or proto.counters["uploads_accepted"] + proto.counters["clears"] >= 1

@@ -33,19 +33,20 @@ def download(proto, legacy=False, now_us=0, src=GCS_ID):
 
 def points_of(items):
     out = []
-    for it in items[1:]:
+    for it in items:
         scale = 1e-7 if it.get_type() == "MISSION_ITEM_INT" else 1.0
-        assert it.frame == A.MAV_FRAME_GLOBAL_RELATIVE_ALT
+        assert it.frame == (A.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT if scale < 1.0 else A.MAV_FRAME_GLOBAL_RELATIVE_ALT)
         out.append(geodetic_to_ned(HOME, it.x * scale, it.y * scale, it.z + HOME.alt_m))
     return out
 
 
-def test_download_returns_home_then_the_waypoints_with_depth_as_negative_altitude():
+def test_download_returns_the_waypoints_from_item_0_with_depth_as_negative_altitude():
     proto = machine()
     items = download(proto)
-    assert [it.seq for it in items] == [0, 1, 2, 3, 4]
-    assert items[0].frame == A.MAV_FRAME_GLOBAL and items[0].x == 368_000_000 and items[0].y == -1_219_000_000
-    assert [it.z for it in items[1:]] == [-5.0, -30.0, -40.0, -40.0]
+    assert [it.seq for it in items] == [0, 1, 2, 3]
+    assert [it.current for it in items] == [1, 0, 0, 0]
+    assert items[0].x == 368_000_000 and items[0].y == -1_219_000_000          # A sits at home, 5 m down
+    assert [it.z for it in items] == [-5.0, -30.0, -40.0, -40.0]
     for got, want in zip(points_of(items), PAPER_POINTS):
         assert max(abs(a - b) for a, b in zip(got, want)) < 0.02
     assert all(it.target_system == GCS_ID[0] and it.target_component == GCS_ID[1] for it in items)
@@ -56,13 +57,14 @@ def test_a_legacy_request_gets_a_legacy_item_in_float_degrees():
     proto = machine()
     items = download(proto, legacy=True)
     assert {it.get_type() for it in items} == {"MISSION_ITEM"}
+    assert {it.frame for it in items} == {A.MAV_FRAME_GLOBAL_RELATIVE_ALT}
     assert items[0].x == pytest.approx(36.8) and items[0].y == pytest.approx(-121.9)
 
 
 def test_a_request_past_the_end_gets_invalid_sequence():
     proto = machine()
     proto.handle(decoded(request_list()), 0)
-    out = proto.handle(decoded(request(5)), 0)
+    out = proto.handle(decoded(request(4)), 0)
     assert types(out) == ["MISSION_ACK"] and messages(out)[0].type == A.MAV_MISSION_INVALID_SEQUENCE
 
 
@@ -70,16 +72,16 @@ def test_a_download_is_served_from_its_snapshot_while_an_upload_lands():
     proto = machine()
     downloader = (250, 1)
     out = proto.handle(decoded(request_list(), downloader), 0)
-    assert messages(out)[0].count == 5
+    assert messages(out)[0].count == 4
     items = mission_items(OTHER_POINTS)                      # another station replaces the mission meanwhile
     proto.handle(decoded(count_msg(len(items))), 0)
     for item in items:
         proto.handle(decoded(item), 0)
     assert proto.take_update() is not None
-    got = [messages(proto.handle(decoded(request(i), downloader), 0))[0] for i in range(5)]
-    assert [it.z for it in got[1:]] == [-5.0, -30.0, -40.0, -40.0]     # all of the old mission, none of the new
+    got = [messages(proto.handle(decoded(request(i), downloader), 0))[0] for i in range(4)]
+    assert [it.z for it in got] == [-5.0, -30.0, -40.0, -40.0]     # all of the old mission, none of the new
     fresh = download(proto)
-    assert len(fresh) == 4
+    assert len(fresh) == 3
 
 
 def test_an_abandoned_download_is_forgotten_after_its_timeout():
@@ -89,9 +91,9 @@ def test_an_abandoned_download_is_forgotten_after_its_timeout():
     assert proto.counters["downloads_abandoned"] == 1
 
 
-def test_no_mission_downloads_as_home_alone_and_fence_lists_are_empty():
+def test_no_mission_downloads_as_no_items_and_fence_lists_are_empty():
     proto = machine(mission=None)
-    assert [it.seq for it in download(proto)] == [0]
+    assert download(proto) == []
     out = proto.handle(decoded(request_list(A.MAV_MISSION_TYPE_FENCE)), 0)
     assert messages(out)[0].count == 0 and messages(out)[0].mission_type == A.MAV_MISSION_TYPE_FENCE
 
@@ -116,31 +118,31 @@ def test_clear_hands_over_no_mission(how):
         out = proto.handle(decoded(mission_items([])[0]), 0)
     assert [m.type for m in messages(out) if m.get_type() == "MISSION_ACK"] == [A.MAV_MISSION_ACCEPTED]
     update = proto.take_update()
-    assert update.mission is None and update.item_count == 1
-    assert proto.mission is None and proto.item_count == 1
+    assert update.mission is None and update.item_count == 0
+    assert proto.mission is None and proto.item_count == 0
 
 
 def test_set_current_steers_to_the_item_and_queues_the_leg():
     proto = machine()
     out = proto.handle(decoded(A.MAVLink_mission_set_current_message(1, 1, 3)), 0)
     assert types(out) == ["MISSION_CURRENT"] and messages(out)[0].seq == 3 and messages(out)[0].total == 4
-    assert proto.take_leg_request() == 1
+    assert proto.take_leg_request() == 2
     assert proto.take_leg_request() is None
 
 
-@pytest.mark.parametrize("seq, leg", [(1, 0), (2, 0), (4, 2)])
+@pytest.mark.parametrize("seq, leg", [(0, 0), (1, 0), (3, 2)])
 def test_set_current_maps_items_to_legs(seq, leg):
     proto = machine()
     assert proto.request_current(seq) is None
     assert proto.take_leg_request() == leg
 
 
-@pytest.mark.parametrize("seq", [0, 5, 400])
+@pytest.mark.parametrize("seq", [4, 5, 400])
 def test_set_current_outside_the_mission_is_refused(seq):
     proto = machine()
     out = proto.handle(decoded(A.MAVLink_mission_set_current_message(1, 1, seq)), 0)
     assert "set current refused" in notes(out)[0].text
-    assert messages(out)[0].seq == 2                      # unchanged: still steering to item 2
+    assert messages(out)[0].seq == 1                      # unchanged: still steering to item 1
     assert proto.take_leg_request() is None and proto.refused["set_current"] == 1
 
 
@@ -148,10 +150,10 @@ def test_mission_current_follows_the_frames_and_says_complete():
     proto = machine(run_state=lambda: A.MISSION_STATE_ACTIVE)
     assert proto.observe_progress(0, False) == []
     out = proto.observe_progress(1, False)
-    assert [(m.seq, m.mission_state) for m in out] == [(3, A.MISSION_STATE_ACTIVE)]
+    assert [(m.seq, m.mission_state) for m in out] == [(2, A.MISSION_STATE_ACTIVE)]
     assert proto.observe_progress(1, False) == []
     out = proto.observe_progress(2, True)
-    assert [(m.seq, m.total, m.mission_state) for m in out] == [(4, 4, A.MISSION_STATE_COMPLETE)]
+    assert [(m.seq, m.total, m.mission_state) for m in out] == [(3, 4, A.MISSION_STATE_COMPLETE)]
 
 
 def test_mission_current_without_a_mission_says_so():
@@ -159,5 +161,5 @@ def test_mission_current_without_a_mission_says_so():
     assert (msg.seq, msg.total, msg.mission_state) == (0, 0xFFFF, A.MISSION_STATE_NO_MISSION)
 
 
-def test_item_reached_numbers_the_item_not_the_waypoint():
-    assert machine().item_reached_message(2).seq == 3
+def test_item_reached_numbers_the_item_which_is_the_waypoint():
+    assert machine().item_reached_message(2).seq == 2

@@ -47,7 +47,7 @@ def test_a_good_upload_requests_every_item_in_order_and_hands_the_mission_over()
     assert acks(out) == [A.MAV_MISSION_ACCEPTED]
     update = proto.take_update()
     assert_points_close(update.mission, OTHER_POINTS)
-    assert update.item_count == 4 and update.source == GCS_ID
+    assert update.item_count == 3 and update.source == GCS_ID      # home is not an item of the mission in force
     assert proto.take_update() is None
     assert proto.mission is update.mission
 

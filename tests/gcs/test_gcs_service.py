@@ -8,7 +8,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from autopilot.params import ParamSet
 from firmware_iface.codec import MavEndpoint
 from firmware_iface.gcs_service import GcsService
-from firmware_iface.hil_commands import AutopilotMode
+from firmware_iface.hil_commands import AutopilotMode, autopilot_mode_of, custom_mode_of
 from firmware_iface.hil_contract import DEFAULT_HOME
 from firmware_iface.links_memory import memory_pair
 from gcs_helpers import (COMMAND, HOME, OTHER_POINTS, PAPER, TIMING, Bench, count_msg, frame_info, mission_items,
@@ -35,7 +35,9 @@ def test_heartbeat_says_submarine_generic_autopilot_with_mode_and_arming():
     assert len(beats) == 2
     beat = beats[0]
     assert (beat.type, beat.autopilot) == (A.MAV_TYPE_SUBMARINE, A.MAV_AUTOPILOT_GENERIC)
-    assert beat.custom_mode == AutopilotMode.MISSION and beat.base_mode & A.MAV_MODE_FLAG_SAFETY_ARMED
+    assert beat.custom_mode == custom_mode_of(AutopilotMode.MISSION) and beat.base_mode & A.MAV_MODE_FLAG_SAFETY_ARMED
+    assert (beat.custom_mode >> 16 & 0xFF, beat.custom_mode >> 24) == (4, 4)      # PX4's AUTO / MISSION
+    assert autopilot_mode_of(beat.custom_mode) == AutopilotMode.MISSION
     assert beat.base_mode & A.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
 
 
@@ -43,7 +45,8 @@ def test_a_mode_change_sends_a_heartbeat_and_a_statustext_at_once():
     bench = Bench.make()
     bench.service.notify_mode(AutopilotMode.FAILSAFE)
     got = bench.gcs.poll()
-    assert [m.custom_mode for m in got if m.get_type() == "HEARTBEAT"] == [AutopilotMode.FAILSAFE]
+    assert [autopilot_mode_of(m.custom_mode) for m in got if m.get_type() == "HEARTBEAT"] == [AutopilotMode.FAILSAFE]
+    assert [m.landed_state for m in got if m.get_type() == "EXTENDED_SYS_STATE"] == [A.MAV_LANDED_STATE_ON_GROUND]
     assert [m.text for m in got if m.get_type() == "STATUSTEXT"] == ["mode FAILSAFE"]
     bench.service.notify_mode(AutopilotMode.FAILSAFE)
     assert bench.gcs.poll() == []                          # no repeat without a change
@@ -77,8 +80,8 @@ def test_waypoint_reached_is_announced_as_item_reached_and_text():
     bench = Bench.make()
     bench.service.notify_waypoint_reached(1)
     got = bench.gcs.poll()
-    assert [m.seq for m in got if m.get_type() == "MISSION_ITEM_REACHED"] == [2]
-    assert [m.text for m in got if m.get_type() == "STATUSTEXT"] == ["reached waypoint 1 (item 2)"]
+    assert [m.seq for m in got if m.get_type() == "MISSION_ITEM_REACHED"] == [1]
+    assert [m.text for m in got if m.get_type() == "STATUSTEXT"] == ["reached waypoint 1 (item 1)"]
     bench.service.notify_waypoint_reached(-1)              # FrameInfo.reached_index of an ordinary frame
     assert bench.gcs.poll() == []
 
@@ -105,7 +108,7 @@ def test_mission_current_is_sent_when_the_frame_moves_to_the_next_leg():
     bench.now_us += 1000
     bench.service.publish(bench.now_us, nav_sample(), frame_info(leg_index=1), COMMAND)
     current = [m for m in bench.gcs.poll() if m.get_type() == "MISSION_CURRENT"]
-    assert [(m.seq, m.mission_state) for m in current] == [(3, A.MISSION_STATE_ACTIVE)]
+    assert [(m.seq, m.mission_state) for m in current] == [(2, A.MISSION_STATE_ACTIVE)]
 
 
 def _upload(bench, points):

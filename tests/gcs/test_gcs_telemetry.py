@@ -111,8 +111,8 @@ def test_home_position_and_autopilot_version():
     assert (home.latitude, home.longitude, home.altitude) == (368_000_000, -1_219_000_000, 0)
     version = wire(autopilot_version_message())
     assert version.capabilities == CAPABILITIES
-    assert version.capabilities & A.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
-    assert not version.capabilities & A.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
+    assert version.capabilities & A.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE     # all REAL32: both coincide
+    assert not version.capabilities & A.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
     assert version.capabilities & A.MAV_PROTOCOL_CAPABILITY_MISSION_INT
 
 

@@ -142,16 +142,16 @@ def test_a_refused_upload_leaves_the_flown_mission_and_the_laws_untouched():
 def test_set_current_steers_the_sequencer_and_announces_only_what_is_captured_after():
     rig = Rig()
     rig.frame()
-    replies = rig.send(mavlink.MAVLink_mission_set_current_message(1, 1, 3))   # item 3 = end of leg 1
+    replies = rig.send(mavlink.MAVLink_mission_set_current_message(1, 1, 2))   # item 2 = end of leg 1
     rig.frame()
     assert rig.edge.firmware.last_info.leg_index == 1
     replies += rig.gcs.poll()
     assert not [m for m in replies if m.get_type() == "MISSION_ITEM_REACHED"]
-    # at waypoint C (index 2): captured, announced as item 3
+    # at waypoint C (index 2): captured, announced as item 2
     c = PAPER_POINTS[2]
     rig.frame(north_m=c[0], east_m=c[1], depth_m=c[2])
     reached = [m.seq for m in rig.gcs.poll() if m.get_type() == "MISSION_ITEM_REACHED"]
-    assert reached == [3]
+    assert reached == [2]
 
 
 def test_a_mission_with_a_leg_inside_the_acceptance_sphere_is_flown_but_the_station_is_warned():

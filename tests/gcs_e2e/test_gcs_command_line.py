@@ -30,8 +30,9 @@ def test_a_parameter_file_is_loaded_before_the_param_options(tmp_path):
     path = tmp_path / "ok.parm"
     path.write_text("WP_RADIUS_M 12\nGUID_H_KP 0.2\n")
     args = cli.build_parser().parse_args(["--link", "udpin:127.0.0.1:0", "--mission", MISSION,
-                                          "--params", str(path), "--param", "GUID_H_KP=0.3"])
-    cfg, home = cli.load_setup(args)
+                                          "--params", str(path), "--param", "GUID_H_KP=0.3", "--store", "none"])
+    cfg, home, has_mission, _store = cli.load_setup(args)
+    assert has_mission
     assert cfg.params["WP_RADIUS_M"] == 12.0 and cfg.params["GUID_H_KP"] == 0.3
     assert home.lat_deg == pytest.approx(36.8)
 

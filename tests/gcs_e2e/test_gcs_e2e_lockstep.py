@@ -18,7 +18,12 @@ import pytest
 from gcs_session import MAV_MODE_FLAG_SAFETY_ARMED, GcsSession, read_tlog
 from mav_client import download, mavlink, mavwp, read_param, upload
 
+from autopilot.app.cli import parse_mission_text
 from autopilot.mission_file import parse_qgc_wpl
+from autopilot.geo import make_origin
+from firmware_iface.hil_messages import autopilot_mode_of
+
+HOME = make_origin(36.80, -121.90, 0.0)
 
 MISSION_FILE = Path(__file__).resolve().parents[2] / "hil_sim" / "scenarios" / "paper.waypoints"
 DISARMED_FRAMES = 10
@@ -29,7 +34,7 @@ ARMED_FLAG = 128            # HIL_ACTUATOR_CONTROLS.mode: MAV_MODE_FLAG_SAFETY_A
 def _points(loader, tmp: Path):
     path = tmp / "down.waypoints"
     loader.save(str(path))
-    return [wp.as_tuple() for wp in parse_qgc_wpl(path.read_text()).mission.waypoints]
+    return [wp.as_tuple() for wp in parse_mission_text(path.read_text(), HOME).mission.waypoints]
 
 
 def _terrain_loader(tmp: Path):
@@ -102,10 +107,10 @@ def test_nav_controller_output_carries_each_frames_cross_track_error_d1(session)
 
 def test_waypoints_reached_are_announced_once_each_with_mission_current_following(session):
     s = session["session"]
-    assert [m.seq for m in s.messages("MISSION_ITEM_REACHED")] == [2, 3, 4]
+    assert [m.seq for m in s.messages("MISSION_ITEM_REACHED")] == [1, 2, 3]
     current = [m.seq for m in s.messages("MISSION_CURRENT")]
     assert current == sorted(current)
-    assert {2, 3, 4} <= set(current)
+    assert {1, 2, 3} <= set(current)
     texts = session["texts"]
     for wp in (1, 2, 3):
         assert sum(t.startswith(f"reached waypoint {wp} ") for t in texts) == 1
@@ -169,7 +174,7 @@ def test_disarm_commands_neutral_planes_and_a_stopped_propeller_until_armed_agai
     assert session["stats"]["disarmed_frames"] >= DISARMED_FRAMES
     beats = [m for m in session["session"].messages("HEARTBEAT") if m.get_srcSystem() == 1]
     assert any(not m.base_mode & MAV_MODE_FLAG_SAFETY_ARMED for m in beats)
-    assert beats[-1].custom_mode == 3          # COMPLETE at the end
+    assert autopilot_mode_of(beats[-1].custom_mode) == 3          # COMPLETE at the end
     texts = session["texts"]
     assert "disarmed" in texts and "armed" in texts
 

@@ -15,6 +15,7 @@ from mav_client import download, mavlink, mavwp, upload
 
 from autopilot.geo import make_origin
 from autopilot.mission import Mission
+from autopilot.app.cli import parse_mission_text
 from autopilot.mission_file import format_qgc_wpl, parse_qgc_wpl
 
 HOME = make_origin(36.80, -121.90, 0.0)
@@ -38,7 +39,7 @@ def session(tmp_path_factory):
         facts["upload_s"] = time.monotonic() - t0
         down = download(s.conn)
         down.save(str(out / "down.waypoints"))
-        mission = parse_qgc_wpl((out / "down.waypoints").read_text()).mission
+        mission = parse_mission_text((out / "down.waypoints").read_text(), HOME).mission
         facts["downloaded"] = [wp.as_tuple() for wp in mission.waypoints]
     facts["session"] = s
     with open(out / "frames.csv", newline="") as fh:
