@@ -141,4 +141,4 @@ class Bench:
         return [m for m in self.step(dt_us) if m.get_type() not in HOUSEKEEPING]
 
 
-HOUSEKEEPING = frozenset(("HEARTBEAT", "SYS_STATUS", "HOME_POSITION"))
+HOUSEKEEPING = frozenset(("HEARTBEAT", "SYS_STATUS", "HOME_POSITION", "EXTENDED_SYS_STATE"))
