@@ -1,6 +1,7 @@
 """The real MAVSDK (pip package `mavsdk`, its C++ core loaded in process) against the real two-process vehicle in
 real time, booted as off the bench: no --mission, disarmed, a store. One session walks the operations a MAVSDK
 application uses, in order; a restart at the end shows the store: the mission is still there, disarmed."""
+import json
 import math
 import time
 
@@ -21,6 +22,17 @@ pytestmark = pytest.mark.slow
 
 # A, B, C of the paper's mission (hil_sim/scenarios/paper.waypoints): lat, lon, altitude relative to home.
 PLAN = ((36.8, -121.9, -5.0), (36.8027033, -121.9, -30.0), (36.8027033, -121.8966384, -40.0))
+# The paper's mission as QGroundControl's Plan file holds it for a generic vehicle: home apart (plannedHome),
+# items from seq 0 in frame 3 with depth as negative altitude.
+QGC_PLAN = {"fileType": "Plan", "version": 1, "groundStation": "QGroundControl",
+            "geoFence": {"circles": [], "polygons": [], "version": 2}, "rallyPoints": {"points": [], "version": 2},
+            "mission": {"version": 2, "firmwareType": 0, "vehicleType": 12, "cruiseSpeed": 1.5, "hoverSpeed": 1.5,
+                        "plannedHomePosition": [36.8, -121.9, 0.0],
+                        "items": [{"type": "SimpleItem", "autoContinue": True, "command": 16, "doJumpId": i + 1,
+                                   "frame": 3, "params": [0, 0, 0, None, lat, lon, alt]}
+                                  for i, (lat, lon, alt) in enumerate(
+                                      ((36.8, -121.9, -5.0), (36.8027033, -121.9, -30.0),
+                                       (36.8027033, -121.8966384, -40.0), (36.8054067, -121.8966384, -40.0)))]}}
 SETTLE_S = 5.0          # a telemetry change must show within this (a 1 Hz heartbeat on a loaded machine)
 
 
@@ -74,16 +86,27 @@ def test_mavsdk_session_parameters_mission_modes_in_air_and_a_restart(tmp_path):
         assert refused(lambda: param.set_param_float("NO_SUCH", 1.0))[0] == ParamResult.DOES_NOT_EXIST
         assert param.get_param_float("GUID_H_KP") == pytest.approx(0.12)
 
-        # arming without a mission is refused; the high-level mission plugin uploads and downloads
+        # arming without a mission is refused; clearing no mission is fine; the mission plugins round-trip
         with pytest.raises(mavsdk.MavsdkError):
             action.arm()
+        mission.clear_mission()
         mission.upload_mission(MissionPlan([MissionItem(latitude_deg=la, longitude_deg=lo, relative_altitude_m=alt,
                                                         is_fly_through=True) for la, lo, alt in PLAN]))
         got = mission.download_mission().mission_items
         assert [(i.latitude_deg, i.longitude_deg, i.relative_altitude_m) for i in got] == \
             [pytest.approx(p, abs=1e-6) for p in PLAN]
+        mission.set_current_mission_item(1)
+        progress = mission.mission_progress()
+        assert (progress.current, progress.total) == (1, 3)
         items = raw.download_mission()
         assert [(i.seq, i.frame, i.command) for i in items] == [(0, 6, 16), (1, 6, 16), (2, 6, 16)]
+        plan = raw.import_qgroundcontrol_mission_from_string(json.dumps(QGC_PLAN))
+        raw.upload_mission(plan.mission_items)
+        got = mission.download_mission().mission_items
+        assert [(i.latitude_deg, i.longitude_deg, i.relative_altitude_m) for i in got] == \
+            [pytest.approx(tuple(it["params"][4:]), abs=1e-6) for it in QGC_PLAN["mission"]["items"]]
+        home = telemetry.home()
+        assert (home.latitude_deg, home.longitude_deg) == pytest.approx((36.8, -121.9))
 
         # arm, start, pause (HOLD), resume, return (SURFACE), disarm
         action.arm()
@@ -112,8 +135,7 @@ def test_mavsdk_session_parameters_mission_modes_in_air_and_a_restart(tmp_path):
         assert wait_until(telemetry.flight_mode, FlightMode.READY) == FlightMode.READY
         assert not telemetry.armed()
         got = mission.download_mission().mission_items
-        assert [(i.latitude_deg, i.longitude_deg, i.relative_altitude_m) for i in got] == \
-            [pytest.approx(p, abs=1e-6) for p in PLAN]
+        assert len(got) == 4 and got[3].latitude_deg == pytest.approx(36.8054067, abs=1e-6)    # the QGC plan
         assert param.get_param_float("FS_TIMEOUT_MS") == 2500.0
         latitude = wait_until(lambda: not math.isnan(telemetry.position().latitude_deg), True)
         assert latitude and telemetry.position().latitude_deg == pytest.approx(36.8, abs=0.01)   # the new stream
