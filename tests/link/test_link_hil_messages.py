@@ -13,6 +13,8 @@ from firmware_iface.hil_contract import ActuatorScaling, Home
 from firmware_iface.hil_messages import (
     ActuatorDecoder,
     AutopilotMode,
+    autopilot_mode_of,
+    custom_mode_of,
     StateDecoder,
     MISSION_COMPLETE_FLAG,
     actuator_controls_from_command,
@@ -312,9 +314,9 @@ def test_autopilot_heartbeat_is_a_hil_submarine(mode, armed, status, extra_flags
     assert (wire.type, wire.autopilot) == (mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_GENERIC)
     assert wire.base_mode == (mavlink.MAV_MODE_FLAG_HIL_ENABLED | mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
                               | extra_flags)
-    assert (wire.custom_mode, wire.system_status, wire.mavlink_version) == (int(mode), status, 3)
+    assert (wire.custom_mode, wire.system_status, wire.mavlink_version) == (custom_mode_of(mode), status, 3)
     beat, _ = decode_heartbeat(wire)
-    assert (beat.role, beat.armed, beat.custom_mode) == ("autopilot", armed, int(mode))
+    assert (beat.role, beat.armed, autopilot_mode_of(beat.custom_mode)) == ("autopilot", armed, int(mode))
 
 
 def test_simulator_heartbeat_is_not_mistaken_for_a_vehicle():

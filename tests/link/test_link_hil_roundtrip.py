@@ -7,6 +7,7 @@ import pytest
 from autopilot.records import ActuatorCommand
 from firmware_iface.hil_messages import (
     AutopilotMode,
+    autopilot_mode_of,
     actuator_controls_from_command,
     autopilot_heartbeat,
     decode_actuator_controls,
@@ -92,7 +93,7 @@ def test_every_hil_message_survives_a_round_trip(kind):
         assert close32(actuators.command.stern_plane_rad, command.stern_plane_rad)
         assert close32(actuators.command.propeller_rpm, command.propeller_rpm)
         beat, _ = decode_heartbeat(answers[1])
-        assert beat.role == "autopilot" and beat.armed and beat.custom_mode == AutopilotMode.MISSION
+        assert beat.role == "autopilot" and beat.armed and autopilot_mode_of(beat.custom_mode) == AutopilotMode.MISSION
 
         for endpoint in (sim, autopilot):
             stats = endpoint.stats()
