@@ -21,8 +21,13 @@ import math
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from firmware_iface.hil_commands import (PX4_MAIN_AUTO, PX4_SUB_LOITER, PX4_SUB_MISSION, PX4_SUB_RTL,
-                                         AutopilotMode)
+from firmware_iface.hil_commands import (
+    PX4_MAIN_AUTO,
+    PX4_SUB_LOITER,
+    PX4_SUB_MISSION,
+    PX4_SUB_RTL,
+    AutopilotMode,
+)
 
 SELECTABLE = (AutopilotMode.MISSION, AutopilotMode.HOLD, AutopilotMode.SURFACE)
 PX4_REQUESTS = {(PX4_MAIN_AUTO, PX4_SUB_MISSION): AutopilotMode.MISSION,
@@ -48,15 +53,19 @@ def _whole(value: float) -> int | None:
     return int(value)
 
 
+def _px4_refusal(main: int, sub: int) -> str:
+    return f"PX4 mode {main}/{sub} not available (AUTO 4 with MISSION 4, LOITER 3 or RTL 5)"
+
+
 def _from_custom_mode(custom: int) -> tuple[AutopilotMode | None, str | None]:
     if custom >= 1 << 16:
         main, sub = (custom >> 16) & 0xFF, (custom >> 24) & 0xFF
         mode = PX4_REQUESTS.get((main, sub))
-        return (mode, None) if mode is not None else (None, f"PX4 mode {main}/{sub} not available (AUTO 4 with "
-                                                            "MISSION 4, LOITER 3 or RTL 5)")
+        return (mode, None) if mode is not None else (None, _px4_refusal(main, sub))
     mode = ARDUSUB_REQUESTS.get(custom)
-    return (mode, None) if mode is not None else (None, f"custom mode {custom} not available (ArduSub numbers: "
-                                                        "AUTO 3, ALT_HOLD 2, POSHOLD 16, SURFACE 9)")
+    if mode is None:
+        return None, f"custom mode {custom} not available (ArduSub numbers: AUTO 3, ALT_HOLD 2, POSHOLD 16, SURFACE 9)"
+    return mode, None
 
 
 def mode_from_do_set_mode(p: tuple) -> tuple[AutopilotMode | None, str | None]:
@@ -68,8 +77,7 @@ def mode_from_do_set_mode(p: tuple) -> tuple[AutopilotMode | None, str | None]:
         return None, f"base mode {base} lacks MAV_MODE_FLAG_CUSTOM_MODE_ENABLED (1)"
     if sub != 0:
         mode = PX4_REQUESTS.get((custom, sub))
-        return (mode, None) if mode is not None else (None, f"PX4 mode {custom}/{sub} not available (AUTO 4 with "
-                                                            "MISSION 4, LOITER 3 or RTL 5)")
+        return (mode, None) if mode is not None else (None, _px4_refusal(custom, sub))
     return _from_custom_mode(custom)
 
 

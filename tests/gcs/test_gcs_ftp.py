@@ -1,10 +1,10 @@
 """FILE_TRANSFER_PROTOCOL: every request refused at once with a NAK (opcode 129, UnknownCommand)."""
 import struct
 
+from gcs_helpers import Bench, decoded
 from pymavlink.dialects.v20 import common as mavlink
 
 from firmware_iface.gcs_ftp import ERROR_UNKNOWN_COMMAND, HEADER, OPCODE_NAK, nak_for
-from gcs_helpers import Bench, decoded
 
 OPEN_FILE_RO = 4
 

@@ -2,12 +2,21 @@
 import math
 
 import pytest
+from gcs_helpers import Bench
 from pymavlink.dialects.v20 import common as mavlink
 
-from firmware_iface.gcs_modes import mode_from_do_set_mode, mode_from_set_mode, mode_from_standard
+from firmware_iface.gcs_modes import (
+    mode_from_do_set_mode,
+    mode_from_set_mode,
+    mode_from_standard,
+)
 from firmware_iface.gcs_telemetry import extended_sys_state_message
-from firmware_iface.hil_commands import AutopilotMode, autopilot_heartbeat, autopilot_mode_of, custom_mode_of
-from gcs_helpers import Bench
+from firmware_iface.hil_commands import (
+    AutopilotMode,
+    autopilot_heartbeat,
+    autopilot_mode_of,
+    custom_mode_of,
+)
 
 A = mavlink
 M = AutopilotMode

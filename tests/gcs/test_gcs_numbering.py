@@ -1,13 +1,24 @@
 """One numbering for a generic autopilot: uploads with or without a home item 0 give the same mission, and a
 download serves it from item 0 (what QGroundControl and MAVSDK expect; MAVProxy saves it verbatim)."""
 import pytest
+from gcs_helpers import (
+    FAST,
+    HOME,
+    OTHER,
+    OTHER_POINTS,
+    PAPER,
+    count_msg,
+    decoded,
+    home_item,
+    messages,
+    notes,
+    waypoint_item,
+)
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.app.cli import parse_mission_text
 from autopilot.mission_file import format_qgc_wpl
 from firmware_iface.gcs_mission import MissionProtocol
-from gcs_helpers import (FAST, HOME, OTHER, OTHER_POINTS, PAPER, count_msg, decoded, home_item, messages, notes,
-                         waypoint_item)
 
 A = mavlink
 

@@ -2,10 +2,10 @@
 import json
 
 import pytest
+from gcs_helpers import HOME, OTHER, OTHER_POINTS
 
 from autopilot.params import ParamSet
 from firmware_iface.persistent_store import PersistentStore, StoredState, StoreError
-from gcs_helpers import HOME, OTHER, OTHER_POINTS
 
 
 def saved(tmp_path, mission=OTHER):

@@ -10,12 +10,12 @@ from pathlib import Path
 
 import pytest
 from pymavlink import mavutil
+from vehicle import MISSION, Vehicle, free_udp_port
 
 from autopilot.app.cli import parse_mission_text
 from autopilot.geo import make_origin
 from autopilot.mission_file import parse_qgc_wpl
 from autopilot.params import PARAM_TABLE
-from vehicle import MISSION, Vehicle, free_udp_port
 
 pytest.importorskip("MAVProxy", reason="MAVProxy is not installed (pip install -e '.[gcs-clients]')")
 pytestmark = pytest.mark.slow

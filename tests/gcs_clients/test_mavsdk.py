@@ -6,17 +6,17 @@ import math
 import time
 
 import pytest
-
-from autopilot.params import PARAM_TABLE
 from vehicle import Vehicle, free_udp_port
 
+from autopilot.params import PARAM_TABLE
+
 mavsdk = pytest.importorskip("mavsdk", reason="MAVSDK is not installed (pip install -e '.[gcs-clients]')")
-from mavsdk import ComponentType, Configuration, Mavsdk  # noqa: E402
-from mavsdk.plugins.action import Action  # noqa: E402
-from mavsdk.plugins.mission import Mission, MissionItem, MissionPlan  # noqa: E402
-from mavsdk.plugins.mission_raw import MissionRaw  # noqa: E402
-from mavsdk.plugins.param import Param, ParamResult  # noqa: E402
-from mavsdk.plugins.telemetry import FlightMode, Telemetry  # noqa: E402
+from mavsdk import ComponentType, Configuration, Mavsdk
+from mavsdk.plugins.action import Action
+from mavsdk.plugins.mission import Mission, MissionItem, MissionPlan
+from mavsdk.plugins.mission_raw import MissionRaw
+from mavsdk.plugins.param import Param, ParamResult
+from mavsdk.plugins.telemetry import FlightMode, Telemetry
 
 pytestmark = pytest.mark.slow
 

@@ -59,7 +59,7 @@ class Vehicle:
             time.sleep(0.05)
         return json.loads(ready.read_text())["local_address"][1]
 
-    def __enter__(self) -> "Vehicle":
+    def __enter__(self) -> Vehicle:
         port = self.start_autopilot()
         self.sim = self._start("sim", ["hil_sim.cli_sim", "--link", f"udpout:127.0.0.1:{port}", "--scenario", "paper",
                                        "--realtime", "--no-rt", "--duration-s", str(self.sim_s)])

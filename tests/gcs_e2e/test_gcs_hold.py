@@ -3,14 +3,14 @@ it had, leaving it resumes the mission on its leg; SURFACE commands planes neutr
 import math
 
 import pytest
+from gcs_helpers import nav_sample
 from pymavlink.dialects.v20 import common as mavlink
+from test_gcs_bridge import Rig
 
 from autopilot.app.gcs_link import HOLD_TRACK_M, hold_track
 from autopilot.mission import MAX_OFFSET_M
 from autopilot.records import NEUTRAL_STOP
 from firmware_iface.hil_commands import AutopilotMode
-from gcs_helpers import nav_sample
-from test_gcs_bridge import Rig
 
 CUSTOM = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
 

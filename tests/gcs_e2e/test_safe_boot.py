@@ -6,11 +6,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from gcs_helpers import HOME, OTHER, OTHER_POINTS
 
 from autopilot.app import cli
 from autopilot.params import ParamSet
 from firmware_iface.persistent_store import PersistentStore, StoredState
-from gcs_helpers import HOME, OTHER, OTHER_POINTS
 
 ROOT = Path(__file__).resolve().parents[2]
 MISSION = str(ROOT / "hil_sim" / "scenarios" / "paper.waypoints")
@@ -58,7 +58,7 @@ def test_without_mission_the_store_gives_mission_home_and_parameters(tmp_path):
 
 
 def test_without_mission_or_store_the_vehicle_has_no_mission_and_the_default_home(tmp_path):
-    cfg, home, has_mission, store = _setup("--store", "none")
+    _cfg, home, has_mission, store = _setup("--store", "none")
     assert not has_mission and store is None
     assert (home.lat_deg, home.lon_deg, home.alt_m) == cli.DEFAULT_HOME
     _, home, _, _ = _setup("--store", "none", "--home", "10.5,20.25,3")
