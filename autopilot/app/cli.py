@@ -266,13 +266,13 @@ def main(argv=None) -> int:
         if args.duration_s is not None and not (args.duration_s > 0 and args.duration_s < 1e7):
             raise UsageError(f"--duration-s {args.duration_s}: must be a positive number of seconds")
         cfg, home, has_mission, store = load_setup(args)
+        check_link_options(args)
         if not has_mission and args.gcs.strip().lower() == "none":
             raise UsageError("no mission (--mission, or one in the store) and --gcs none: nothing could ever "
                              "give the vehicle one")
         if not args.arm_at_start and args.gcs.strip().lower() == "none":
             raise UsageError("--gcs none without --arm-at-start: the vehicle boots disarmed and nothing could "
                              "ever arm it")
-        check_link_options(args)
         from firmware_iface.fault_injection import wrap_link
         from firmware_iface.links import LinkOpenError, open_link
         try:

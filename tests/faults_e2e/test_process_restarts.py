@@ -63,7 +63,8 @@ def children(folder: Path):
 
 def _autopilot(kids, name, port, out: Path, ready: Path):
     return kids.start(name, "autopilot.app.cli", "--link", f"udpin:127.0.0.1:{port}", "--mission", MISSION,
-                      "--realtime", "--no-rt", "--gcs", "none", "--out", str(out), "--ready-file", str(ready))
+                      "--realtime", "--no-rt", "--gcs", "none", "--arm-at-start", "--store", "none", "--out", str(out),
+                      "--ready-file", str(ready))
 
 
 def _simulator(kids, name, port, out: Path, session: int, duration_s: float):

@@ -109,7 +109,7 @@ def test_a_frame_log_with_a_wrong_header_names_the_file(tmp_path):
 @pytest.mark.parametrize("main, argv, names", [
     (cli_sim.main, ["--link", "udpout:127.0.0.1:14560", "--state-rate-hz", "fast"], "--state-rate-hz"),
     (cli_sim.main, ["--lockstep"], "--link"),
-    (autopilot_cli.main, ["--link", "udpin:127.0.0.1:0"], "--mission"),
+    (autopilot_cli.main, ["--link", "udpin:127.0.0.1:0", "--store"], "--store"),
     (autopilot_cli.main, ["--link", "udpin:127.0.0.1:0", "--mission", MISSION, "--arith", "double"], "--arith"),
 ])
 def test_usage_errors_are_one_line_naming_the_argument(capsys, main, argv, names):
