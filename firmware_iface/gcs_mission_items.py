@@ -170,13 +170,6 @@ def _in_items(text: str, first_seq: int = 1) -> str:
                   text)
 
 
-def home_item(home: GeoOrigin) -> WireItem:
-    """Item 0 as the vehicle reports it: home in frame 0 (altitude on its datum)."""
-    return WireItem(seq=0, frame=mavlink.MAV_FRAME_GLOBAL, command=CMD_NAV_WAYPOINT, current=1, autocontinue=1,
-                    param1=0.0, param2=0.0, param3=0.0, param4=0.0, lat_deg=home.lat_deg, lon_deg=home.lon_deg,
-                    alt_m=home.alt_m)
-
-
 def items_of_mission(mission: Mission | None, home: GeoOrigin) -> tuple:
     """Every item a download returns: each waypoint from item 0, relative altitude (alt = -depth); none
     without a mission."""
