@@ -14,6 +14,7 @@ from autopilot.params import ParamSet
 from firmware_iface.codec import MavEndpoint
 from firmware_iface.hil_messages import (
     AutopilotMode,
+    autopilot_mode_of,
     decode_actuator_controls,
     odometry_from_snapshot,
     simulator_heartbeat,
@@ -167,7 +168,7 @@ def test_lockstep_silence_beyond_fs_timeout_is_reported_as_failsafe_and_the_next
     edge.watch_link(bench.wall.now_ns())
     assert edge.in_failsafe and edge.mode() == AutopilotMode.FAILSAFE and edge.failsafe_entries == 1
     beats = [m for m in bench.sim.poll() if m.get_type() == "HEARTBEAT"]
-    assert beats[-1].custom_mode == AutopilotMode.FAILSAFE
+    assert autopilot_mode_of(beats[-1].custom_mode) == AutopilotMode.FAILSAFE
     send_sample(bench, FRAME_US)
     edge.drain()
     assert not edge.in_failsafe and edge.failsafe_exits == 1 and edge.mode() == AutopilotMode.MISSION
@@ -182,7 +183,8 @@ def test_completion_is_announced_by_heartbeat_before_a_disarmed_answer(bench):
         edge.drain()
     received = bench.sim.poll()
     assert edge.mission_complete and edge.mode() == AutopilotMode.COMPLETE
-    kinds = [(m.get_type(), getattr(m, "custom_mode", None)) for m in received]
+    kinds = [(m.get_type(), autopilot_mode_of(m.custom_mode) if m.get_type() == "HEARTBEAT" else None)
+             for m in received]
     complete_at = kinds.index(("HEARTBEAT", AutopilotMode.COMPLETE))
     last_answer = received[complete_at + 1]
     assert last_answer.get_type() == "HIL_ACTUATOR_CONTROLS"
