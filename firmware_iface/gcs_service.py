@@ -24,9 +24,11 @@ counted. `accept(msg) -> reason | None` is the seam for a system-id allow-list o
 (issue 7): a reason refuses the message, counted under that reason. Frame-level signature checks belong
 in the endpoint's frame_filter.
 
-Arm state and mission start follow COMMAND_LONG (gcs_commands); the initial values are the caller's
-(default: armed and started, which is how the bench flies without a ground station). Clearing the mission
-is refused while armed. Arming needs a mission, then `arm_check()` if one is given.
+Arm state, mission start and the selected mode (`mode_request`: MISSION, HOLD, SURFACE) follow
+COMMAND_LONG / SET_MODE (gcs_commands, gcs_modes); the initial values are the caller's (default: armed and
+started, which is how the bench flies without a ground station; auv-autopilot boots disarmed). Clearing the
+mission is refused while armed. Arming needs a mission, then `arm_check()` if one is given. FTP requests
+get a NAK at once (gcs_ftp); EXTENDED_SYS_STATE follows the reported mode.
 """
 from __future__ import annotations
 

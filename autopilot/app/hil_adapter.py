@@ -22,7 +22,8 @@ event with the wall time, so a test or an operator can see when it was engaged a
 Ground station (optional, `gcs=GcsBridge`, autopilot/app/gcs_link.py): the drivers call its poll / commit /
 after_frame; `reconfigure` and `steer_to_leg` are how it changes the Firmware between frames. Disarmed
 (by the ground station), the mode is STANDBY and the answers say disarmed (the simulator then applies
-planes neutral, propeller stopped, which is also what the Firmware commands).
+planes neutral, propeller stopped, which is also what the Firmware commands); with a stream and neither
+complete nor in failsafe, the mode is the bridge's (`selected_mode`: STANDBY, MISSION, HOLD, SURFACE).
 """
 from __future__ import annotations
 
