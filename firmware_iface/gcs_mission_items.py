@@ -1,10 +1,13 @@
 """Mission items on the MAVLink wire <-> the autopilot's Mission (waypoints in NED about home).
 
-Numbering follows QGroundControl and MAVProxy for the mission type: item 0 is home, items 1..N are the
-waypoints, item 1 being the start of the first leg (Mission.waypoints[0]). Home is the vehicle's: the
-origin of its NED frame, given by the HIL contract / mission file at start-up. An uploaded item 0 is
-checked for shape and otherwise ignored (as ArduPilot ignores it), so a ground station that plans with
-a different home cannot move the origin under the navigation; a note says so when they differ.
+Numbering, the generic autopilot's convention (mavlink.io's mission page; what QGroundControl and MAVSDK
+use for a non-ArduPilot vehicle): item k is Mission.waypoints[k], item 0 the start of the first leg, and
+home is not a mission item (HOME_POSITION carries it). For ArduPilot-style uploads (MAVProxy's `wp load`
+of a QGC WPL file, whose first line is home) an uploaded item 0 in an absolute frame (0 GLOBAL, 5
+GLOBAL_INT: how those files and ArduPilot give home) is taken as home (`is_home_item`): checked for shape
+and otherwise ignored (as ArduPilot ignores it), so a ground station that plans with a different home
+cannot move the origin under the navigation; a note says so when they differ. An item 0 in a relative
+frame is the first waypoint. Home is the vehicle's: the origin of its NED frame.
 
 Accepted: command 16 (MAV_CMD_NAV_WAYPOINT) and 19 (NAV_LOITER_TIME) in frames 0 GLOBAL, 3 GLOBAL_RELATIVE_ALT
 and their _INT variants 5, 6 (in either message: MISSION_ITEM_INT carries degE7, MISSION_ITEM float degrees),
@@ -16,10 +19,12 @@ autopilot/mission_items.py's (the mission file reads the same). Item 0 (home) mu
 Each refusal is an `ItemFault` with the MAV_MISSION_RESULT code a ground station expects and a text
 naming the item and the field.
 
-Download items are normalised: home in frame 0, waypoints in frame 3 with depth as negative relative
-altitude, param1 = hold / loiter time, param2 = the acceptance radius given (0 = automatic), param3..4 = 0, a
-DO_CHANGE_SPEED after each waypoint that sets a speed — what the vehicle will fly, whatever the upload used.
-A DO_CHANGE_SPEED is an item but not a waypoint, so item numbers past one are no longer waypoint + 1.
+Download items are normalised: the waypoints from item 0, in frame 6 (GLOBAL_RELATIVE_ALT_INT) in
+MISSION_ITEM_INT and 3 (GLOBAL_RELATIVE_ALT) in the legacy MISSION_ITEM, depth as negative relative
+altitude, param1 = hold / loiter time, param2 = the acceptance radius given (0 = automatic), param3..4 = 0,
+item 0 current, a DO_CHANGE_SPEED after each waypoint that sets a speed: what the vehicle will fly,
+whatever the upload used (MAVSDK's mission plugin downloads frame 6 only). A DO_CHANGE_SPEED is an item
+but not a waypoint, so item numbers past one are no longer the waypoint's index.
 """
 from __future__ import annotations
 
@@ -118,6 +123,12 @@ def _shape_fault(item: WireItem) -> ItemFault | None:
     return None
 
 
+def is_home_item(item: WireItem) -> bool:
+    """An uploaded item is home (ArduPilot's and the QGC WPL files' convention) when it is item 0 in an
+    absolute frame; any other item is a waypoint."""
+    return item.seq == 0 and item.frame in ABSOLUTE_FRAMES
+
+
 def check_home_item(item: WireItem, home: GeoOrigin) -> tuple[ItemFault | None, str | None]:
     """(fault, note) for an uploaded item 0: a fault refuses the upload; a note (position differs from
     the vehicle's home, which stays the origin) is for the operator."""
@@ -135,7 +146,7 @@ def check_home_item(item: WireItem, home: GeoOrigin) -> tuple[ItemFault | None, 
 
 
 def waypoint_from_item(item: WireItem, home: GeoOrigin) -> tuple[object | None, ItemFault | None]:
-    """(Waypoint, None) for an acceptable waypoint item (seq >= 1), (SpeedItem, None) for a DO_CHANGE_SPEED,
+    """(Waypoint, None) for an acceptable waypoint item, (SpeedItem, None) for a DO_CHANGE_SPEED,
     else (None, fault). mission_from_points takes the list of both."""
     name = f"item {item.seq}"
     if item.command == CMD_DO_CHANGE_SPEED:
@@ -168,9 +179,9 @@ def waypoint_from_item(item: WireItem, home: GeoOrigin) -> tuple[object | None, 
     return Waypoint(north, east, depth, **extras), None
 
 
-def mission_from_points(points: list) -> tuple[Mission | None, ItemFault | None]:
-    """The validated Mission for the waypoints of items 1..N (with the DO_CHANGE_SPEED items among them), or
-    the fault (zero-length or too steep legs, too few waypoints) as MAV_MISSION_INVALID, its text in item
+def mission_from_points(points: list, first_seq: int = 1) -> tuple[Mission | None, ItemFault | None]:
+    """The validated Mission for the waypoints of items first_seq.. (1 after an uploaded home, else 0), with
+    the DO_CHANGE_SPEED items among them, or the fault (zero-length or too steep legs, too few waypoints) as MAV_MISSION_INVALID, its text in item
     numbers (exact when no DO_CHANGE_SPEED precedes the waypoint named)."""
     waypoints, pending = [], None
     for p in points:
@@ -185,32 +196,27 @@ def mission_from_points(points: list) -> tuple[Mission | None, ItemFault | None]
     try:
         return Mission.from_points(waypoints), None
     except MissionError as exc:
-        return None, ItemFault(MISSION_INVALID, _in_items(str(exc)))
+        return None, ItemFault(MISSION_INVALID, _in_items(str(exc), first_seq))
 
 
-def _in_items(text: str) -> str:
-    """A Mission error (waypoint numbers from 0) in the ground station's item numbers (home = 0)."""
+def _in_items(text: str, first_seq: int = 1) -> str:
+    """A Mission error (waypoint numbers from 0) in the ground station's item numbers."""
     return re.sub(r"waypoints? (\d+)(?: -> (\d+))?",
-                  lambda m: f"item {int(m[1]) + 1}" + (f" -> {int(m[2]) + 1}" if m[2] else ""), text)
-
-
-def home_item(home: GeoOrigin) -> WireItem:
-    """Item 0 as the vehicle reports it: home in frame 0 (altitude on its datum)."""
-    return WireItem(seq=0, frame=mavlink.MAV_FRAME_GLOBAL, command=CMD_NAV_WAYPOINT, current=1, autocontinue=1,
-                    param1=0.0, param2=0.0, param3=0.0, param4=0.0, lat_deg=home.lat_deg, lon_deg=home.lon_deg,
-                    alt_m=home.alt_m)
+                  lambda m: f"item {int(m[1]) + first_seq}" + (f" -> {int(m[2]) + first_seq}" if m[2] else ""),
+                  text)
 
 
 def items_of_mission(mission: Mission | None, home: GeoOrigin) -> tuple:
-    """Every item a download returns: home, then each waypoint in frame 3 (alt = -depth)."""
-    items = [home_item(home)]
+    """Every item a download returns: each waypoint from item 0, relative altitude (alt = -depth); none
+    without a mission."""
     if mission is None:
-        return tuple(items)
+        return ()
+    items = []
     for wp in mission.waypoints:
         lat, lon, alt = ned_to_geodetic(home, wp.north_m, wp.east_m, wp.depth_m)
         command = CMD_NAV_LOITER_TIME if wp.loiter_s > 0.0 else CMD_NAV_WAYPOINT
         items.append(WireItem(seq=len(items), frame=mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, command=command,
-                              current=0, autocontinue=1, param1=wp.loiter_s,
+                              current=1 if not items else 0, autocontinue=1, param1=wp.loiter_s,
                               param2=wp.accept_radius_m if command == CMD_NAV_WAYPOINT else 0.0, param3=0.0,
                               param4=0.0, lat_deg=lat, lon_deg=lon, alt_m=alt - home.alt_m))
         if wp.speed_m_s > 0.0:
@@ -222,7 +228,10 @@ def items_of_mission(mission: Mission | None, home: GeoOrigin) -> tuple:
 
 def item_message(item: WireItem, target: tuple[int, int], as_int: bool):
     """MISSION_ITEM_INT (degE7, rounded) or legacy MISSION_ITEM (float degrees) for `item`, to `target`."""
-    fields = dict(target_system=target[0], target_component=target[1], seq=item.seq, frame=item.frame,
+    frame = item.frame
+    if as_int and frame == mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT:
+        frame = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT       # what MAVSDK's mission plugin accepts
+    fields = dict(target_system=target[0], target_component=target[1], seq=item.seq, frame=frame,
                   command=item.command, current=item.current, autocontinue=item.autocontinue,
                   param1=item.param1, param2=item.param2, param3=item.param3, param4=item.param4,
                   z=item.alt_m, mission_type=mavlink.MAV_MISSION_TYPE_MISSION)
