@@ -14,6 +14,13 @@ Failsafe: when the latched sample is older than FS_TIMEOUT_MS at the frame's rel
 the frame does not run the laws and commands the failsafe output (planes neutral, propeller stopped); the
 laws' state is kept, and control resumes from it with the next fresh sample. Entries and exits are counted.
 
+Navigation (Firmware(..., navigation=True); docs/navigation.md): the driver offers sensor samples with
+`offer_samples` instead of a NavInput, and a `navigation` task at the head of the table runs the filter over
+the frame's batch in arrival order and offers its estimate at the frame's release time as the frame's input.
+While the filter is not initialised, or a health flag in NAV_FS_MASK is raised, no input is offered and the
+frame takes the failsafe above (counted in nav_failsafe_frames). The filter's state survives a
+reconfiguration, a new mission included: where the vehicle is does not depend on the mission.
+
 Arming (set by the ground-station wiring, autopilot/app/gcs_link.py; True by default, which is how the
 bench flies without a ground station): a disarmed frame does not run the laws either and commands the
 same neutral / stopped output; the laws' state is kept, and the first armed frame resumes from it.
@@ -28,12 +35,19 @@ from dataclasses import replace
 from autopilot.executive import Task
 from autopilot.frame import FrameConfig, frame_control, frame_guidance, initial_frame_state
 from autopilot.guidance import initial_guidance_state
+from autopilot.nav.estimate import nav_output
+from autopilot.nav.filter import initial_nav_state, make_nav_params, nav_step
+from autopilot.nav.health import NOT_READY, make_health_params, stops_mission
 from autopilot.waypoints import SequencerState
 from autopilot.records import NEUTRAL_STOP, ActuatorCommand, NavInput
 
 # Time budgets (µs) per task, from the frame compute measured on this machine with margin (see
 # docs/executive.md): the full float frame runs in about 0.1-0.2 ms, fixed point in about 0.5-1 ms.
+BUDGET_NAV_US = 3_000
 BUDGET_LATCH_US = 200
+# Samples kept between two navigation tasks (a 500 ms frame brings about 20 at the presets' rates);
+# beyond this they are dropped and counted.
+NAV_SAMPLES_MAX = 256
 BUDGET_GUIDANCE_US = 3_000
 BUDGET_CONTROL_US = 3_000
 BUDGET_WRITE_US = 2_000
@@ -46,7 +60,7 @@ class Firmware:
 
     def __init__(self, cfg: FrameConfig, on_output: Callable[[ActuatorCommand, int], None] | None = None,
                  on_frame: Callable[[object, ActuatorCommand], None] | None = None,
-                 housekeeping: Callable[[], None] | None = None):
+                 housekeeping: Callable[[], None] | None = None, navigation: bool = False):
         self.cfg = cfg
         self.state = initial_frame_state(cfg)
         self._fs_timeout_us = int(cfg.params["FS_TIMEOUT_MS"]) * 1000
@@ -67,17 +81,38 @@ class Firmware:
         self.armed = True
         self.disarmed_frames = 0
         self.reconfigurations = 0
+        self.navigation = navigation
+        self._samples: list = []
+        self.samples_dropped = 0
+        self.nav_failsafe_frames = 0
+        self.nav_estimate = None
+        self.nav_flags = NOT_READY
+        if navigation:
+            self._nav_p = make_nav_params(cfg.ar, cfg.params)
+            self._nav_h = make_health_params(self._nav_p, cfg.params)
+            self.nav_state = initial_nav_state(self._nav_p)
 
     # ---- driver side (any time) ----
     def offer_input(self, nav: NavInput) -> None:
         """Hand over the newest validated navigation sample (the edge has refused bad ones)."""
         self._pending = nav
 
+    def offer_samples(self, samples) -> None:
+        """Hand over sensor samples (autopilot.nav.samples, validated by the edge) in arrival order."""
+        room = NAV_SAMPLES_MAX - len(self._samples)
+        if len(samples) > room:
+            self.samples_dropped += len(samples) - max(room, 0)
+            samples = samples[:max(room, 0)]
+        self._samples.extend(samples)
+
     def reset_session(self) -> None:
         """A new simulator session: forget the input history (the laws' state is re-initialised)."""
         self._pending = None
         self._latched = None
         self.state = initial_frame_state(self.cfg)
+        if self.navigation:
+            self._samples = []
+            self.nav_state = initial_nav_state(self._nav_p)
 
     @property
     def latched(self) -> NavInput | None:
@@ -93,6 +128,9 @@ class Firmware:
         self._fs_timeout_us = int(cfg.params["FS_TIMEOUT_MS"]) * 1000
         if restart:
             self.state = initial_frame_state(cfg)
+        if self.navigation:
+            self._nav_p = make_nav_params(cfg.ar, cfg.params)
+            self._nav_h = make_health_params(self._nav_p, cfg.params)
         self.reconfigurations += 1
 
     def steer_to_leg(self, leg_index: int) -> None:
@@ -105,6 +143,23 @@ class Firmware:
                              guid_v=initial_guidance_state(self.cfg.guid_v))
 
     # ---- task bodies: fn(frame_index, release_ns) ----
+    def navigation_task(self, frame: int, release_ns: int) -> None:
+        """The filter over the samples since the last frame, then its estimate at the release time."""
+        p = self._nav_p
+        state = self.nav_state
+        for sample in self._samples:
+            state = nav_step(p, state, sample)
+        self._samples = []
+        self.nav_state = state
+        nav, est = nav_output(p, self._nav_h, state, release_ns // 1000)
+        self.nav_estimate = est
+        self.nav_flags = est.flags if est is not None else NOT_READY
+        if nav is None or stops_mission(self._nav_h, self.nav_flags):
+            self._pending = None
+            self.nav_failsafe_frames += 1
+        else:
+            self._pending = nav
+
     def latch_inputs(self, frame: int, release_ns: int) -> None:
         self._latched = self._pending
 
@@ -168,7 +223,8 @@ class Firmware:
 
     def task_table(self) -> tuple[Task, ...]:
         """The static table, in frame order (critical first, then slack)."""
-        return (
+        nav = (Task("navigation", 1, BUDGET_NAV_US, self.navigation_task),) if self.navigation else ()
+        return nav + (
             Task("latch_inputs", 1, BUDGET_LATCH_US, self.latch_inputs),
             Task("guidance", 1, BUDGET_GUIDANCE_US, self.guidance),
             Task("control", 1, BUDGET_CONTROL_US, self.control),

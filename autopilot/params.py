@@ -81,6 +81,25 @@ PARAM_TABLE: tuple = (
              integer=True),
     ParamDef("FS_TIMEOUT_MS", "ms", 200, 60000, 1500, "nav-input silence before the executive's failsafe",
              integer=True),
+    # navigation filter (autopilot/nav, docs/navigation.md); sensor sigmas default to the `mems` class
+    ParamDef("NAV_HDG_SIG_DEG", "deg", 0.001, 20.0, 0.3, "AHRS heading white noise, 1 sigma"),
+    ParamDef("NAV_ATT_SIG_DEG", "deg", 0.001, 20.0, 0.2, "AHRS roll and pitch white noise, 1 sigma"),
+    ParamDef("NAV_GYR_SIG_DPS", "deg/s", 0.001, 10.0, 0.1, "gyro white noise per sample, 1 sigma"),
+    ParamDef("NAV_ANG_ACC_DPS2", "deg/s^2", 0.01, 100.0, 2.0, "rate filter: angular acceleration, 1 sigma"),
+    ParamDef("NAV_DVL_SIG_MPS", "m/s", 0.0005, 1.0, 0.01, "DVL bottom-track noise, 1 sigma"),
+    ParamDef("NAV_DVW_SIG_MPS", "m/s", 0.0005, 1.0, 0.02, "DVL water-track noise, 1 sigma"),
+    ParamDef("NAV_VEL_ACC_MPS2", "m/s^2", 0.001, 10.0, 0.05, "velocity filter: acceleration, 1 sigma"),
+    ParamDef("NAV_DEP_SIG_M", "m", 0.001, 5.0, 0.02, "pressure depth noise, 1 sigma"),
+    ParamDef("NAV_CUR_RW_CMS", "cm/s/sqrt(s)", 0.0, 10.0, 0.3, "random walk of the current state"),
+    ParamDef("NAV_GATE_FIX", "-", 1.0, 1000.0, 13.8, "chi-square gate, 2 dof (fixes, bottom track)"),
+    ParamDef("NAV_GATE_1D", "-", 1.0, 1000.0, 10.8, "chi-square gate, 1 dof (depth)"),
+    ParamDef("NAV_RING_LEN", "-", 2, 64, 16, "past states kept for late fixes (DVL samples)", integer=True),
+    ParamDef("NAV_SENS_TOUT_S", "s", 0.1, 60.0, 1.5, "AHRS or depth silence before its health flag"),
+    ParamDef("NAV_DVL_TOUT_S", "s", 0.2, 600.0, 5.0, "DVL silence before the dvl_lost flag"),
+    ParamDef("NAV_FIX_TOUT_S", "s", 0.0, 7200.0, 60.0, "no accepted fix before fix_lost (0 = off)"),
+    ParamDef("NAV_POS_SIG_MAX", "m", 0.1, 100.0, 20.0, "position 1 sigma beyond which diverged"),
+    ParamDef("NAV_FS_MASK", "bits", 0, 31, 27, "health flags that take the failsafe (docs/navigation.md)",
+             integer=True),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

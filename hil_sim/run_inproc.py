@@ -6,6 +6,7 @@ through the ActuatorCommand it writes. Runs as fast as it computes.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -19,6 +20,8 @@ from hil_sim.current import OceanCurrent
 from firmware_iface.platform.frame_log import FrameLog
 from hil_sim.plant import Plant
 from hil_sim.scenario import Scenario
+from hil_sim.sensor_models import SensorSuite
+from hil_sim.sensor_presets import SensorSpec, nav_param_overrides
 from hil_sim.sensors import NavSensors, SensorNoise
 from hil_sim.truth_log import TruthLog
 from hil_sim.vehicle import load_vehicle
@@ -35,9 +38,14 @@ class AutopilotSetup:
     arith: str = "float"
     param_overrides: tuple[tuple[str, float], ...] = ()
     noise: SensorNoise | None = None
+    sensors: SensorSpec | None = None          # None: `ideal`, the navigation solution (no filter)
+    sensor_seed: int = 1
+    withhold_fixes_s: tuple[float, float] | None = None   # (start, duration): USBL fixes not delivered
 
     def params(self, scenario: Scenario) -> ParamSet:
         params = ParamSet.default().with_value("SPD_CRUISE_M_S", scenario.speed_command_m_s)
+        for name, value in nav_param_overrides(self.sensors):
+            params = params.with_value(name, value)
         for name, value in self.param_overrides:
             params = params.with_value(name, value)
         return params
@@ -92,7 +100,12 @@ def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> 
     def on_output(cmd, _t_us):
         plant.command(cmd.rudder_rad, cmd.stern_plane_rad, cmd.propeller_rpm)
 
-    firmware = Firmware(cfg, on_output=on_output)
+    suite = None
+    if setup.sensors is not None:
+        suite = SensorSuite(setup.sensors, seed=setup.sensor_seed, seabed_depth_m=scenario.seabed_depth_m)
+        if setup.withhold_fixes_s is not None:
+            suite.withhold_fixes(*setup.withhold_fixes_s)
+    firmware = Firmware(cfg, on_output=on_output, navigation=suite is not None)
     clock = SimClock()
     executive = Executive(firmware.task_table(), clock, perf, period_ns=cfg.frame_period_us * 1000, t0_ns=0)
     steps_per_frame = cfg.frame_period_us // PLANT_DT_US
@@ -101,16 +114,21 @@ def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> 
     truth.append(plant.snapshot())
     complete = False
     for step in range(max_steps):
+        if suite is not None:
+            snap = plant.snapshot()
+            firmware.offer_samples(suite.samples_at(snap))
         if step % steps_per_frame == 0:
             snap = plant.snapshot()
-            firmware.offer_input(sensors.measure(snap))
+            if suite is None:
+                firmware.offer_input(sensors.measure(snap))
             clock.set_time_ns(snap.t_us * 1000)
             t_a = perf.perf_ns()
             ran = executive.tick(snap.t_us * 1000)
             compute_us = (perf.perf_ns() - t_a) / 1000.0
             info = firmware.last_info
             if ran is not None and info is not None:
-                frames.append(info, firmware.output, compute_us)
+                frames.append(info, firmware.output, compute_us, nav=firmware.latched,
+                              estimate=firmware.nav_estimate)
                 if info.mission_complete:
                     complete = True
                     break
@@ -121,8 +139,19 @@ def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> 
         scenario=scenario, setup=setup, link="inproc",
         waypoints_ned=[wp.as_tuple() for wp in mission_file.mission.waypoints],
         truth=truth, frames=frames, executive_stats=executive.stats_snapshot(),
-        firmware_counts={"failsafe_entries": firmware.failsafe_entries, "frames_run": firmware.frames_run},
+        firmware_counts={"failsafe_entries": firmware.failsafe_entries, "frames_run": firmware.frames_run,
+                         **(_nav_counts(firmware, suite) if suite is not None else {})},
         plant_clamps=dict(plant.clamp_counts), sim_time_s=sim_time_s,
         wall_time_s=time.perf_counter() - wall_start, mission_complete=complete, params=params,
         vehicle=vehicle, link_stats={"messages_to_autopilot": 0, "messages_to_sim": 0, "bad_crc": 0, "dropped": 0},
     )
+
+
+def _nav_counts(firmware: Firmware, suite: SensorSuite) -> dict:
+    """The navigation side of a run: what the sensors sent and what the filter did with it."""
+    s = firmware.nav_state
+    return {"nav_failsafe_frames": firmware.nav_failsafe_frames, "samples_dropped": firmware.samples_dropped,
+            "fixes_accepted": s.fixes_accepted, "fixes_rejected": s.fixes_rejected, "fixes_late": s.fixes_late,
+            "bottom_rejected": s.bottom_rejected, "depth_rejected": s.depth_rejected,
+            "sensor_samples": dict(suite.counts), "fixes_withheld": suite.fixes_withheld,
+            "sensor_draws": {"heading_bias_deg": math.degrees(suite.heading_bias_rad), "dvl_scale": suite.dvl_scale}}

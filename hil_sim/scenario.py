@@ -1,7 +1,9 @@
 """Scenario files: the mission, the start state, the current and the limits of one reference run.
 
 TOML read with tomllib; every key is required and checked, unknown keys are refused (a typo must not fall
-back to a default). Degrees and knots are converted to SI here, at the edge.
+back to a default). Optional keys, with their defaults: `seabed_depth_m` (100 m: the seabed the DVL's bottom
+track needs within its range) and a `[sensors]` table (`preset = "survey"` or `file = "PATH.toml"`, one of
+them, and `seed`, default 1; without the table the run is `ideal`, the navigation solution of today). Degrees and knots are converted to SI here, at the edge.
 """
 from __future__ import annotations
 
@@ -19,7 +21,9 @@ _SCHEMA = {
     "home": {"lat_deg": float, "lon_deg": float},
     "start": {"north_m": float, "east_m": float, "depth_m": float, "heading_deg": float, "u_m_s": float},
     "current": {"speed_kn": float, "toward_deg": float, "vertical_m_s": float},
+    "sensors": {},
 }
+_OPTIONAL = {"": {"seabed_depth_m": float, "sensors": dict}, "sensors": {"preset": str, "file": str, "seed": int}}
 
 
 class ScenarioError(ValueError):
@@ -44,6 +48,9 @@ class Scenario:
     current_speed_m_s: float
     current_toward_rad: float
     current_vertical_m_s: float
+    seabed_depth_m: float = 100.0        # optional key `seabed_depth_m` (default 100 m): the DVL's bottom
+    sensors: str | None = None           # optional [sensors] preset = NAME or file = PATH (default: ideal)
+    sensor_seed: int = 1                 # [sensors] seed (default 1)
 
 
 def _finite(value) -> bool:
@@ -55,18 +62,23 @@ def _finite(value) -> bool:
 
 def _check_table(table: dict, section: str, path: Path) -> None:
     schema = _SCHEMA[section]
+    optional = _OPTIONAL.get(section, {})
     where = f"{path}: " + (f"[{section}] " if section else "")
     for key in table:
-        if key not in schema:
+        if key not in schema and key not in optional:
             raise ScenarioError(f"{where}unknown key '{key}'")
-    for key, kind in schema.items():
+    for key, kind in {**schema, **optional}.items():
         if key not in table:
+            if key in optional:
+                continue
             raise ScenarioError(f"{where}missing key '{key}'")
         value = table[key]
         if kind is float:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
                 shown = "an integer too large for a float" if isinstance(value, int) else repr(value)
                 raise ScenarioError(f"{where}'{key}' must be a finite number, got {shown}")
+        elif kind is int and (isinstance(value, bool) or not isinstance(value, int)):
+            raise ScenarioError(f"{where}'{key}' must be an integer, got {value!r}")
         elif not isinstance(value, kind):
             raise ScenarioError(f"{where}'{key}' must be a {kind.__name__}, got {value!r}")
 
@@ -105,6 +117,17 @@ def load_scenario(name_or_path: str) -> Scenario:
             raise ScenarioError(f"{path}: '{key}' must be positive, got {data[key]!r}")
     if data["current"]["speed_kn"] < 0:
         raise ScenarioError(f"{path}: [current] 'speed_kn' must not be negative")
+    seabed = data.get("seabed_depth_m", 100.0)
+    if seabed <= 0:
+        raise ScenarioError(f"{path}: 'seabed_depth_m' must be positive, got {seabed!r}")
+    sensors, sensor_seed = None, 1
+    if "sensors" in data:
+        table = data["sensors"]
+        _check_table(table, "sensors", path)
+        if ("preset" in table) == ("file" in table):
+            raise ScenarioError(f"{path}: [sensors] needs one of 'preset' or 'file'")
+        sensors = table["preset"] if "preset" in table else str((path.parent / table["file"]).resolve())
+        sensor_seed = table.get("seed", 1)
     mission = (path.parent / data["mission"]).resolve()
     start, current, home = data["start"], data["current"], data["home"]
     return Scenario(
@@ -117,4 +140,5 @@ def load_scenario(name_or_path: str) -> Scenario:
         current_speed_m_s=float(current["speed_kn"]) * KNOT_M_S,
         current_toward_rad=math.radians(current["toward_deg"]),
         current_vertical_m_s=float(current["vertical_m_s"]),
+        seabed_depth_m=float(seabed), sensors=sensors, sensor_seed=int(sensor_seed),
     )

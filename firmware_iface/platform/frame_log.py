@@ -14,8 +14,11 @@ FRAME_COLUMNS = (
     "current_e_m_s", "sigma_heading", "sigma_pitch",
     "guid_h_mode", "guid_v_mode", "rudder_cmd_rad", "stern_cmd_rad", "rpm_cmd", "reached_index",
     "compute_us",
+    # what the laws flew on (the latched NavInput) and the navigation filter's uncertainty and health
+    "nav_north_m", "nav_east_m", "nav_depth_m", "nav_heading_rad", "nav_pos_sigma_m", "nav_flags",
 )
-_INT_COLUMNS = frozenset({"frame_index", "leg_index", "reached_index"})
+_INT_COLUMNS = frozenset({"frame_index", "leg_index", "reached_index", "nav_flags"})
+_NAN = float("nan")
 _TEXT_COLUMNS = frozenset({"guid_h_mode", "guid_v_mode"})
 
 
@@ -29,8 +32,11 @@ class FrameLog:
     def __init__(self) -> None:
         self._rows: list[tuple] = []
 
-    def append(self, info, cmd, compute_us: float, t_us: int | None = None) -> None:
+    def append(self, info, cmd, compute_us: float, t_us: int | None = None, nav=None, estimate=None) -> None:
         """Add the row of one frame: its FrameInfo, its ActuatorCommand and its compute time (µs).
+
+        nav: the NavInput the frame used (its position and heading are logged; NaN without one);
+        estimate: the navigation filter's NavEstimate (position 1-sigma and health flags; NaN / 0 without).
 
         t_us: the time stamp to log (µs); default info.t_us. A real-time HIL autopilot passes the
         simulator's stamp of the sample it used, because its NavInput carries the local receive time.
@@ -41,6 +47,8 @@ class FrameLog:
             info.psi0_rad, info.theta0_rad, info.psi_corr_rad, info.theta_corr_rad, info.psi_com_rad,
             info.theta_com_rad, info.psi_crab_rad, info.current_n_m_s, info.current_e_m_s, info.sigma_heading, info.sigma_pitch, info.guid_h_mode, info.guid_v_mode,
             cmd.rudder_rad, cmd.stern_plane_rad, cmd.propeller_rpm, info.reached_index, compute_us,
+            *((nav.north_m, nav.east_m, nav.depth_m, nav.heading_rad) if nav is not None else (_NAN,) * 4),
+            *((estimate.pos_var_m2 ** 0.5, estimate.flags) if estimate is not None else (_NAN, 0)),
         ))
 
     def __len__(self) -> int:

@@ -30,6 +30,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--gcs", default="none", metavar="URL",
                         help="udp / pty: the autopilot's ground-station link, e.g. udpout:127.0.0.1:14550 for "
                              "QGroundControl or MAVProxy (default none)")
+    parser.add_argument("--sensors", metavar="PRESET|FILE",
+                        help="sensor suite: ideal (the navigation solution, no filter), survey, mems, or a .toml "
+                             "file (docs/sensors.md); default: the scenario's [sensors], else ideal")
+    parser.add_argument("--sensor-seed", type=int, metavar="N", help="seed of the sensor models (default: the "
+                                                                        "scenario's, else 1)")
+    parser.add_argument("--withhold-fixes", metavar="START_S,DURATION_S",
+                        help="USBL fixes measured in this window are not delivered (dead-reckoning test)")
     parser.add_argument("--json", action="store_true", help="print metrics.json instead of the summary")
 
 
@@ -45,6 +52,27 @@ def parse_param_overrides(items) -> tuple[tuple[str, float], ...]:
             number = value
         out.append((name.strip(), number))
     return tuple(out)
+
+
+def sensor_options(args, scenario):
+    """(SensorSpec or None, seed, withheld-fix window or None) from the command line and the scenario."""
+    from hil_sim.sensor_presets import SensorSpecError, load_sensor_spec
+
+    name = args.sensors if args.sensors is not None else (scenario.sensors or "ideal")
+    spec = load_sensor_spec(name)
+    seed = args.sensor_seed if args.sensor_seed is not None else scenario.sensor_seed
+    withhold = None
+    if args.withhold_fixes is not None:
+        try:
+            start, duration = (float(x) for x in args.withhold_fixes.split(","))
+        except ValueError:
+            raise SensorSpecError(f"--withhold-fixes {args.withhold_fixes!r}: expected START_S,DURATION_S") from None
+        if not (start >= 0 and duration > 0):
+            raise SensorSpecError(f"--withhold-fixes {args.withhold_fixes!r}: start >= 0 and duration > 0")
+        if spec is None:
+            raise SensorSpecError("--withhold-fixes needs a sensor suite (--sensors survey|mems|FILE)")
+        withhold = (start, duration)
+    return spec, seed, withhold
 
 
 def check_run_inputs(scenario, gains: str, out: Path) -> None:
@@ -92,6 +120,7 @@ def run(args: argparse.Namespace) -> int:
     from hil_sim.run_folder import summary_table, write_run_folder
     from hil_sim.run_inproc import AutopilotSetup
     from hil_sim.scenario import ScenarioError, load_scenario
+    from hil_sim.sensor_presets import SensorSpecError
 
     if args.realtime and args.link == "inproc":
         raise CommandLineError("--realtime needs --link udp or pty (the in-process loop runs in simulated time)")
@@ -120,9 +149,11 @@ def run(args: argparse.Namespace) -> int:
         scenario = load_scenario(args.scenario)
         if args.duration_s is not None:
             scenario = dataclasses.replace(scenario, time_limit_s=args.duration_s)
-        setup = AutopilotSetup(gains=args.gains, arith=args.arith, param_overrides=parse_param_overrides(args.param))
+        spec, seed, withhold = sensor_options(args, scenario)
+        setup = AutopilotSetup(gains=args.gains, arith=args.arith, param_overrides=parse_param_overrides(args.param),
+                               sensors=spec, sensor_seed=seed, withhold_fixes_s=withhold)
         setup.params(scenario)
-    except (ScenarioError, ParamError) as exc:
+    except (ScenarioError, ParamError, SensorSpecError) as exc:
         raise CommandLineError(str(exc)) from exc
     out = args.out or Path("runs") / f"{scenario.name}-{args.link}"
     check_run_inputs(scenario, args.gains, out)

@@ -1,0 +1,64 @@
+"""The filter's output at a frame's time: the NavInput that guidance and control use, and the estimate
+with its uncertainty for the logs and the ground station.
+
+NavInput: position extrapolated to t_us on the velocity over the ground (water track + the current state),
+depth extrapolated on the down velocity, attitude, filtered body rates and the filtered water-relative
+velocity (what the sliding-mode laws are designed on). Multiply and add only; the floats of NavEstimate
+are made here, at the firmware's edge of the filter.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from autopilot.nav.filter import NavParams, NavState
+from autopilot.nav.health import HealthParams, health_flags
+from autopilot.nav.scalar import seconds
+from autopilot.records import NavInput
+
+
+@dataclass(frozen=True)
+class NavEstimate:
+    """The estimate at t_us (SI floats): position, velocity over the ground, current, variances, health."""
+
+    t_us: int
+    north_m: float
+    east_m: float
+    depth_m: float
+    heading_rad: float
+    vn_m_s: float
+    ve_m_s: float
+    current_n_m_s: float
+    current_e_m_s: float
+    pos_var_m2: float
+    current_var_m2_s2: float
+    flags: int
+    fixes_accepted: int
+    fixes_rejected: int
+    fixes_late: int
+    bottom_rejected: int
+    depth_rejected: int
+
+
+def nav_output(p: NavParams, h: HealthParams, s: NavState, t_us: int):
+    """(NavInput or None when not initialised, NavEstimate or None) at t_us."""
+    flags = health_flags(h, s, t_us)
+    if not (s.att_ready and s.vel_ready and s.depth_ready and s.pos_ready):
+        return None, None
+    ar = p.ar
+    f = ar.to_float
+    vn = s.vn_in + s.cn_cms * p.m_per_cm
+    ve = s.ve_in + s.ce_cms * p.m_per_cm
+    dt = seconds(ar, t_us - s.t_pos_us)
+    north = s.pn_m + vn * dt
+    east = s.pe_m + ve * dt
+    depth = s.depth + s.vd_in * seconds(ar, t_us - s.t_depth_us)
+    nav = NavInput(t_us=t_us, north_m=f(north), east_m=f(east), depth_m=f(depth), roll_rad=f(s.roll),
+                   pitch_rad=f(s.pitch), heading_rad=f(s.heading), u_m_s=f(s.u), v_m_s=f(s.v), w_m_s=f(s.w),
+                   p_rad_s=f(s.p_rate), q_rad_s=f(s.q_rate), r_rad_s=f(s.r_rate))
+    est = NavEstimate(t_us=t_us, north_m=nav.north_m, east_m=nav.east_m, depth_m=nav.depth_m,
+                      heading_rad=nav.heading_rad, vn_m_s=f(vn), ve_m_s=f(ve),
+                      current_n_m_s=f(s.cn_cms) / 100.0, current_e_m_s=f(s.ce_cms) / 100.0,
+                      pos_var_m2=f(s.p_pp), current_var_m2_s2=f(s.p_cc) / 1.0e4, flags=flags,
+                      fixes_accepted=s.fixes_accepted, fixes_rejected=s.fixes_rejected, fixes_late=s.fixes_late,
+                      bottom_rejected=s.bottom_rejected, depth_rejected=s.depth_rejected)
+    return nav, est

@@ -1,0 +1,330 @@
+"""The navigation filter: sensor samples in, the state guidance and control use out (docs/navigation.md).
+
+A set of small decoupled Kalman filters, each scalar or 2-state, so that every gain is one bounded
+reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
+
+- attitude (roll, pitch, heading), per axis: x <- x + gyro * dt, measured by the AHRS angle; covariance
+  normalised by the measurement variance (Pn = P / R). The Euler rates are taken as the body rates (small
+  roll and pitch); the AHRS heading bias is not observable here and stays in the estimate.
+- body rates (p, q, r) and water-relative velocity (u, v, w), per axis: random walk driven by an angular
+  / linear acceleration sigma, measured by the gyro / the DVL water track.
+- depth: x <- x + v_down * dt (the DVL velocity rotated to NED), measured by the pressure depth.
+- horizontal position, per axis north and east, state [p (m), c (cm/s)]: c is the velocity over the ground
+  not explained by the water track (the ocean current, plus the slowly varying dead-reckoning error):
+      predict  p <- p + (v_water_ned + c / 100) * dt,   c <- c  (random walk, NAV_CUR_RW)
+      bottom track: z = 100 (v_bottom_ned - v_water_ned) measures c
+      fix (USBL, GPS): z = p at the fix's measurement time (see below)
+  Both axes share one covariance (the same noise on both), and both are gated together.
+
+Late fixes: every DVL prediction stores (time, state, covariance, velocity input) in a ring of
+NAV_RING_LEN entries. A fix measured at t_fix is compared with the stored state at t_fix (the newest entry
+at or before it, predicted forward to t_fix), and corrects the present state through the cross-covariance
+F(Delta) P(t_fix) H^T (exact for a pure prediction since t_fix). A fix older than the ring is refused
+and counted as late.
+
+Gates: the normalised innovation squared (chi-square) against NAV_GATE_FIX (2 degrees of freedom) for fixes
+and bottom track, NAV_GATE_1D (1 degree of freedom) for depth; a rejected sample is counted and changes
+nothing. Per sample only multiply, add and compare; sin/cos by the polynomials of arith.py.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+from autopilot.arith import Arith, clamp, sin_cos_approx, wrap_pi
+from autopilot.nav.samples import AhrsSample, DepthSample, DvlSample, FixSample
+from autopilot.nav.scalar import RatioTable, make_ratio_table, ratio, seconds
+from autopilot.params import ParamSet
+
+CM_PER_M = 100.0
+PN_MAX = 1.0e4            # normalised variances are clamped here (a sensor silent for very long)
+POS_VAR_MAX_M2 = 1.0e4    # horizontal covariance clamp (100 m 1-sigma)
+CUR_VAR_INIT = 1.0e4      # (cm/s)^2: 1 m/s 1-sigma, nothing known of the current at start
+CUR_VAR_MAX = 1.0e4
+VAR_MIN = 1.0e-4
+
+
+@dataclass(frozen=True)
+class NavParams:
+    ar: Arith
+    rt: RatioTable
+    inv_sig_depth: Any
+    c_hdg: Any             # (gyro sigma / heading sigma)^2 per s^2: Pn grows by c * dt^2 per sample
+    c_att: Any
+    c_rate: Any            # (angular acceleration sigma / gyro sigma)^2
+    c_vel: Any             # (acceleration sigma / water-track sigma)^2
+    c_depth: Any           # (water-track sigma / depth sigma)^2
+    q_pos: Any             # water-track variance (m^2/s^2): position variance grows by q_pos * dt^2
+    q_cur: Any             # current random walk ((cm/s)^2 per s)
+    r_bottom: Any          # variance of 100 (v_bottom - v_water) ((cm/s)^2)
+    gate_fix: Any
+    gate_1d: Any
+    cm_per_m: Any
+    m_per_cm: Any
+    one: Any
+    pn_max: Any
+    pos_var_max: Any
+    cur_var_max: Any
+    var_min: Any
+    cur_var_init: Any
+    ring_len: int
+
+
+@dataclass(frozen=True)
+class NavState:
+    att_ready: bool
+    t_att_us: int
+    roll: Any
+    pitch: Any
+    heading: Any
+    pn_att: Any            # roll and pitch share it
+    pn_hdg: Any
+    p_rate: Any
+    q_rate: Any
+    r_rate: Any
+    pn_rate: Any
+    vel_ready: bool
+    t_dvl_us: int
+    t_bottom_us: int
+    u: Any
+    v: Any
+    w: Any
+    pn_vel: Any
+    vn_in: Any             # water velocity rotated to NED (m/s): the dead-reckoning input
+    ve_in: Any
+    vd_in: Any             # down velocity for the depth prediction (bottom track if valid)
+    depth_ready: bool
+    t_depth_us: int
+    depth: Any
+    pn_depth: Any
+    pos_ready: bool
+    t_pos_us: int
+    t_fix_us: int
+    pn_m: Any
+    pe_m: Any
+    cn_cms: Any
+    ce_cms: Any
+    p_pp: Any
+    p_pc: Any
+    p_cc: Any
+    ring: tuple            # (t_us, pn, pe, cn, ce, p_pp, p_pc, p_cc, vn_in, ve_in), oldest first
+    fixes_accepted: int = 0
+    fixes_rejected: int = 0
+    fixes_late: int = 0
+    bottom_rejected: int = 0
+    depth_rejected: int = 0
+
+
+def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
+    """Config time: the filter's constants from the NAV_* parameters (sensor sigmas from the datasheets)."""
+    rad = math.radians
+    sig_hdg, sig_att = rad(params["NAV_HDG_SIG_DEG"]), rad(params["NAV_ATT_SIG_DEG"])
+    sig_rate, acc_ang = rad(params["NAV_GYR_SIG_DPS"]), rad(params["NAV_ANG_ACC_DPS2"])
+    sig_bt, sig_wt = params["NAV_DVL_SIG_MPS"], params["NAV_DVW_SIG_MPS"]
+    acc_lin, sig_depth = params["NAV_VEL_ACC_MPS2"], params["NAV_DEP_SIG_M"]
+    n = ar.num
+    return NavParams(
+        ar=ar, rt=make_ratio_table(ar),
+        inv_sig_depth=n(1.0 / sig_depth),
+        c_hdg=n((sig_rate / sig_hdg) ** 2), c_att=n((sig_rate / sig_att) ** 2), c_rate=n((acc_ang / sig_rate) ** 2),
+        c_vel=n((acc_lin / sig_wt) ** 2), c_depth=n((sig_wt / sig_depth) ** 2),
+        q_pos=n(sig_wt ** 2), q_cur=n(params["NAV_CUR_RW_CMS"] ** 2),
+        r_bottom=n(CM_PER_M ** 2 * (sig_bt ** 2 + sig_wt ** 2)),
+        gate_fix=n(params["NAV_GATE_FIX"]), gate_1d=n(params["NAV_GATE_1D"]),
+        cm_per_m=n(CM_PER_M), m_per_cm=n(1.0 / CM_PER_M), one=ar.one, pn_max=n(PN_MAX),
+        pos_var_max=n(POS_VAR_MAX_M2), cur_var_max=n(CUR_VAR_MAX), var_min=n(VAR_MIN), cur_var_init=n(CUR_VAR_INIT),
+        ring_len=int(params["NAV_RING_LEN"]),
+    )
+
+
+def initial_nav_state(p: NavParams) -> NavState:
+    z = p.ar.zero
+    return NavState(att_ready=False, t_att_us=0, roll=z, pitch=z, heading=z, pn_att=p.one, pn_hdg=p.one,
+                    p_rate=z, q_rate=z, r_rate=z, pn_rate=p.one, vel_ready=False, t_dvl_us=0, t_bottom_us=0,
+                    u=z, v=z, w=z, pn_vel=p.one, vn_in=z, ve_in=z, vd_in=z, depth_ready=False, t_depth_us=0,
+                    depth=z, pn_depth=p.one, pos_ready=False, t_pos_us=0, t_fix_us=0, pn_m=z, pe_m=z, cn_cms=z,
+                    ce_cms=z, p_pp=p.pos_var_max, p_pc=z, p_cc=p.cur_var_init, ring=())
+
+
+# ---- scalar normalised filter -------------------------------------------------------------------
+
+def _kf1(p: NavParams, x, pn, innov):
+    """Measurement update of a normalised scalar filter: (x, pn) after the innovation `innov`."""
+    inv_s = ratio(p.rt, p.one, pn + p.one)
+    k = pn * inv_s
+    return x + k * innov, pn * inv_s
+
+
+def _grow(p: NavParams, pn, c, dt):
+    return clamp(pn + c * (dt * dt), p.var_min, p.pn_max)
+
+
+# ---- per sample ---------------------------------------------------------------------------------
+
+def nav_step(p: NavParams, s: NavState, sample) -> NavState:
+    """The state after one sample (any of autopilot.nav.samples; the edge has refused non-finite ones)."""
+    kind = type(sample)
+    if kind is AhrsSample:
+        return _ahrs(p, s, sample)
+    if kind is DvlSample:
+        return _dvl(p, s, sample)
+    if kind is DepthSample:
+        return _depth(p, s, sample)
+    if kind is FixSample:
+        return _fix(p, s, sample)
+    raise TypeError(f"not a sensor sample: {kind.__name__}")
+
+
+def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
+    ar = p.ar
+    n = ar.num
+    roll_m, pitch_m, hdg_m = n(a.roll_rad), n(a.pitch_rad), n(a.heading_rad)
+    pr, qr, rr = n(a.p_rad_s), n(a.q_rad_s), n(a.r_rad_s)
+    if not s.att_ready:
+        return replace(s, att_ready=True, t_att_us=a.t_us, roll=roll_m, pitch=pitch_m, heading=wrap_pi(ar, hdg_m),
+                       p_rate=pr, q_rate=qr, r_rate=rr, pn_att=p.one, pn_hdg=p.one, pn_rate=p.one)
+    dt = seconds(ar, a.t_us - s.t_att_us)
+    pn_att = _grow(p, s.pn_att, p.c_att, dt)
+    pn_hdg = _grow(p, s.pn_hdg, p.c_hdg, dt)
+    pn_rate = _grow(p, s.pn_rate, p.c_rate, dt)
+    roll_pred = s.roll + pr * dt
+    pitch_pred = s.pitch + qr * dt
+    hdg_pred = wrap_pi(ar, s.heading + rr * dt)
+    roll, pn_roll = _kf1(p, roll_pred, pn_att, roll_m - roll_pred)
+    pitch, _ = _kf1(p, pitch_pred, pn_att, pitch_m - pitch_pred)
+    heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
+    p_rate, pn_r = _kf1(p, s.p_rate, pn_rate, pr - s.p_rate)
+    q_rate, _ = _kf1(p, s.q_rate, pn_rate, qr - s.q_rate)
+    r_rate, _ = _kf1(p, s.r_rate, pn_rate, rr - s.r_rate)
+    return replace(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
+                   pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r)
+
+
+def body_to_ned(ar: Arith, roll, pitch, heading, u, v, w) -> tuple:
+    """(north, east, down) of a body-frame vector (ZYX Euler rotation, polynomial sin/cos)."""
+    sphi, cphi = sin_cos_approx(ar, wrap_pi(ar, roll))
+    sth, cth = sin_cos_approx(ar, wrap_pi(ar, pitch))
+    spsi, cpsi = sin_cos_approx(ar, wrap_pi(ar, heading))
+    side = v * sphi + w * cphi
+    fwd = u * cth + side * sth
+    stbd = v * cphi - w * sphi
+    down = -u * sth + side * cth
+    return fwd * cpsi - stbd * spsi, fwd * spsi + stbd * cpsi, down
+
+
+def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
+    """Horizontal prediction from s.t_pos_us to t_us on the stored velocity input."""
+    dt = seconds(p.ar, t_us - s.t_pos_us)
+    a = dt * p.m_per_cm
+    pn = s.pn_m + (s.vn_in + s.cn_cms * p.m_per_cm) * dt
+    pe = s.pe_m + (s.ve_in + s.ce_cms * p.m_per_cm) * dt
+    p_pp = clamp(s.p_pp + a * (s.p_pc + s.p_pc + a * s.p_cc) + p.q_pos * (dt * dt), p.var_min, p.pos_var_max)
+    p_pc = s.p_pc + a * s.p_cc
+    p_cc = clamp(s.p_cc + p.q_cur * dt, p.var_min, p.cur_var_max)
+    return replace(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc)
+
+
+def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
+    ar = p.ar
+    n = ar.num
+    if not (s.att_ready and d.water_valid):
+        return s
+    wu, wv, ww = n(d.wt_u_m_s), n(d.wt_v_m_s), n(d.wt_w_m_s)
+    if s.vel_ready:
+        dt = seconds(ar, d.t_us - s.t_dvl_us)
+        pn_vel = _grow(p, s.pn_vel, p.c_vel, dt)
+        u, pn_u = _kf1(p, s.u, pn_vel, wu - s.u)
+        v, _ = _kf1(p, s.v, pn_vel, wv - s.v)
+        w, _ = _kf1(p, s.w, pn_vel, ww - s.w)
+    else:
+        u, v, w, pn_u = wu, wv, ww, p.one
+    vn, ve, vd = body_to_ned(ar, s.roll, s.pitch, s.heading, u, v, w)
+    if s.pos_ready:
+        s = _predict_pos(p, s, d.t_us)
+    s = replace(s, vel_ready=True, t_dvl_us=d.t_us, u=u, v=v, w=w, pn_vel=pn_u, vn_in=vn, ve_in=ve, vd_in=vd)
+    if d.bottom_valid:
+        bn, be, bd = body_to_ned(ar, s.roll, s.pitch, s.heading, n(d.bt_u_m_s), n(d.bt_v_m_s), n(d.bt_w_m_s))
+        s = replace(s, vd_in=bd, t_bottom_us=d.t_us)
+        if s.pos_ready:
+            s = _bottom_update(p, s, (bn - vn) * p.cm_per_m, (be - ve) * p.cm_per_m)
+    if s.pos_ready:
+        entry = (s.t_pos_us, s.pn_m, s.pe_m, s.cn_cms, s.ce_cms, s.p_pp, s.p_pc, s.p_cc, s.vn_in, s.ve_in)
+        ring = s.ring + (entry,)
+        if len(ring) > p.ring_len:
+            ring = ring[1:]
+        s = replace(s, ring=ring)
+    return s
+
+
+def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
+    inn, ine = zn_cms - s.cn_cms, ze_cms - s.ce_cms
+    inv_s = ratio(p.rt, p.one, s.p_cc + p.r_bottom)
+    if (inn * inn + ine * ine) * inv_s > p.gate_fix:
+        return replace(s, bottom_rejected=s.bottom_rejected + 1)
+    kp, kc = s.p_pc * inv_s, s.p_cc * inv_s
+    return replace(s, pn_m=s.pn_m + kp * inn, pe_m=s.pe_m + kp * ine, cn_cms=s.cn_cms + kc * inn,
+                   ce_cms=s.ce_cms + kc * ine,
+                   p_pp=clamp(s.p_pp - kp * s.p_pc, p.var_min, p.pos_var_max),
+                   p_pc=s.p_pc - kp * s.p_cc, p_cc=clamp(s.p_cc - kc * s.p_cc, p.var_min, p.cur_var_max))
+
+
+def _depth(p: NavParams, s: NavState, d: DepthSample) -> NavState:
+    ar = p.ar
+    z = ar.num(d.depth_m)
+    if not s.depth_ready:
+        return replace(s, depth_ready=True, t_depth_us=d.t_us, depth=z, pn_depth=p.one)
+    dt = seconds(ar, d.t_us - s.t_depth_us)
+    pred = s.depth + s.vd_in * dt
+    pn = _grow(p, s.pn_depth, p.c_depth, dt)
+    innov = z - pred
+    zn = innov * p.inv_sig_depth
+    if zn * zn * ratio(p.rt, p.one, pn + p.one) > p.gate_1d:
+        return replace(s, t_depth_us=d.t_us, depth=pred, pn_depth=pn, depth_rejected=s.depth_rejected + 1)
+    depth, pn = _kf1(p, pred, pn, innov)
+    return replace(s, t_depth_us=d.t_us, depth=depth, pn_depth=pn)
+
+
+def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
+    ar = p.ar
+    n = ar.num
+    zn, ze, sig = n(f.north_m), n(f.east_m), n(f.sigma_m)
+    r = sig * sig
+    if not s.pos_ready:
+        if not s.vel_ready:
+            return s
+        return replace(s, pos_ready=True, t_pos_us=s.t_dvl_us, t_fix_us=f.t_us, pn_m=zn, pe_m=ze,
+                       p_pp=clamp(r, p.var_min, p.pos_var_max), p_pc=ar.zero, p_cc=p.cur_var_init,
+                       fixes_accepted=s.fixes_accepted + 1)
+    past = None
+    for entry in reversed(s.ring):
+        if entry[0] <= f.t_us:
+            past = entry
+            break
+    if past is None:
+        if f.t_us < s.t_pos_us:
+            return replace(s, fixes_late=s.fixes_late + 1)
+        past = (s.t_pos_us, s.pn_m, s.pe_m, s.cn_cms, s.ce_cms, s.p_pp, s.p_pc, s.p_cc, s.vn_in, s.ve_in)
+    t0, pn0, pe0, cn0, ce0, ppp0, ppc0, pcc0, vn0, ve0 = past
+    # the stored state predicted forward to the measurement time (a fix newer than the state: to t_fix)
+    dt0 = seconds(ar, f.t_us - t0)
+    a0 = dt0 * p.m_per_cm
+    pn_f = pn0 + (vn0 + cn0 * p.m_per_cm) * dt0
+    pe_f = pe0 + (ve0 + ce0 * p.m_per_cm) * dt0
+    ppp = ppp0 + a0 * (ppc0 + ppc0 + a0 * pcc0) + p.q_pos * (dt0 * dt0)
+    ppc = ppc0 + a0 * pcc0
+    if f.t_us > s.t_pos_us:
+        s = _predict_pos(p, s, f.t_us)
+    inn, ine = zn - pn_f, ze - pe_f
+    inv_s = ratio(p.rt, p.one, ppp + r)
+    if (inn * inn + ine * ine) * inv_s > p.gate_fix:
+        return replace(s, fixes_rejected=s.fixes_rejected + 1)
+    # cross-covariance of the present state with the state at t_fix: F(now - t_fix) P(t_fix) H^T
+    a = seconds(ar, s.t_pos_us - f.t_us) * p.m_per_cm
+    kp = (ppp + a * ppc) * inv_s
+    kc = ppc * inv_s
+    return replace(s, t_fix_us=f.t_us, pn_m=s.pn_m + kp * inn, pe_m=s.pe_m + kp * ine,
+                   cn_cms=s.cn_cms + kc * inn, ce_cms=s.ce_cms + kc * ine,
+                   p_pp=clamp(s.p_pp - kp * (ppp + a * ppc), p.var_min, p.pos_var_max),
+                   p_pc=s.p_pc - kp * ppc, p_cc=clamp(s.p_cc - kc * ppc, p.var_min, p.cur_var_max),
+                   fixes_accepted=s.fixes_accepted + 1)
