@@ -162,3 +162,94 @@ def score_commands(frames: dict, rudder_max_rad: float, stern_max_rad: float, rp
 
 def jitter_summary(values_us) -> dict:
     return _percentile_dict(values_us)
+
+
+# ---- navigation and per-leg actuator activity (additive; frames.csv nav_* columns) ----------------------
+
+def _truth_at(truth: dict, t_s) -> np.ndarray:
+    """Indices of the truth rows at the frames' times (the truth log is on the 10 ms plant grid)."""
+    tt = np.asarray(truth["t_s"], dtype=float)
+    idx = np.searchsorted(tt, np.asarray(t_s, dtype=float) - 1e-6)
+    return np.clip(idx, 0, len(tt) - 1)
+
+
+def _rms_max(x) -> dict:
+    x = np.asarray(x, dtype=float)
+    if len(x) == 0:
+        return {"rms": None, "max": None}
+    return {"rms": float(np.sqrt(np.mean(x ** 2))), "max": float(np.max(np.abs(x)))}
+
+
+def score_navigation(truth: dict, frames: dict, legs: list, withheld_s: tuple | None = None) -> dict | None:
+    """Navigation error (the estimate the laws flew on minus the truth, at each frame) overall and per leg,
+    the control error (the autopilot's own d1 / d2: the track error of the estimate, settled RMS per leg),
+    and, for a window of withheld fixes (start_s, duration_s), the error growth per 100 m travelled."""
+    t = np.asarray(frames.get("t_s", []), dtype=float)
+    north = np.asarray(frames.get("nav_north_m", []), dtype=float)
+    if len(t) == 0 or not np.any(np.isfinite(north)):
+        return None
+    ok = np.isfinite(north)
+    idx = _truth_at(truth, t)
+    tn = np.asarray(truth["north_m"])[idx]
+    te = np.asarray(truth["east_m"])[idx]
+    td = np.asarray(truth["depth_m"])[idx]
+    th = np.asarray(truth["heading_rad"])[idx]
+    dn = north - tn
+    de = np.asarray(frames["nav_east_m"], dtype=float) - te
+    dd = np.asarray(frames["nav_depth_m"], dtype=float) - td
+    dh = np.degrees(wrap_pi(np.asarray(frames["nav_heading_rad"], dtype=float) - th))
+    horiz = np.hypot(dn, de)
+    sigma = np.asarray(frames.get("nav_pos_sigma_m", np.full(len(t), np.nan)), dtype=float)
+    out = {
+        "horizontal_error_m": _rms_max(horiz[ok]),
+        "depth_error_m": _rms_max(dd[ok]),
+        "heading_error_deg": _rms_max(dh[ok]),
+        "mean_pos_sigma_m": float(np.nanmean(sigma)) if np.any(np.isfinite(sigma)) else None,
+        "legs": [],
+    }
+    d1 = np.asarray(frames["d1_m"], dtype=float)
+    d2 = np.asarray(frames["d2_m"], dtype=float)
+    for leg in legs:
+        seg = ok & (t >= leg["t_start_s"]) & (t <= leg["t_end_s"])
+        settled = seg & (t >= leg["t_start_s"] + SETTLE_AFTER_S)
+        out["legs"].append({
+            "name": leg["name"],
+            "horizontal_error_m": _rms_max(horiz[seg]),
+            "depth_error_m": _rms_max(dd[seg]),
+            "heading_error_deg": _rms_max(dh[seg]),
+            "control_settled_xtrack_rms_m": _rms_max(d1[settled])["rms"],
+            "control_settled_vtrack_rms_m": _rms_max(d2[settled])["rms"],
+        })
+    if withheld_s is not None:
+        start, duration = withheld_s
+        window = ok & (t >= start) & (t <= start + duration)
+        if np.count_nonzero(window) >= 2:
+            w = np.flatnonzero(window)
+            tn_w, te_w = np.asarray(truth["north_m"])[idx[w]], np.asarray(truth["east_m"])[idx[w]]
+            travelled = float(np.sum(np.hypot(np.diff(tn_w), np.diff(te_w))))
+            growth = float(horiz[w[-1]] - horiz[w[0]])
+            out["fixes_withheld"] = {
+                "start_s": start, "duration_s": duration, "travelled_m": travelled,
+                "error_start_m": float(horiz[w[0]]), "error_end_m": float(horiz[w[-1]]),
+                "max_error_m": float(np.max(horiz[w])),
+                "growth_per_100m_m": 100.0 * growth / travelled if travelled > 0 else None,
+            }
+    return out
+
+
+def score_leg_activity(frames: dict, legs: list, rudder_max_rad: float, stern_max_rad: float) -> list:
+    """Per leg: rudder and stern-plane reversals per minute and the fraction of frames with either saturated."""
+    t = np.asarray(frames.get("t_s", []), dtype=float)
+    rudder = np.asarray(frames.get("rudder_cmd_rad", []), dtype=float)
+    stern = np.asarray(frames.get("stern_cmd_rad", []), dtype=float)
+    rows = []
+    tol = 1e-6
+    for leg in legs:
+        seg = (t >= leg["t_start_s"]) & (t <= leg["t_end_s"])
+        duration = leg["t_end_s"] - leg["t_start_s"]
+        sat = (np.abs(rudder[seg]) >= rudder_max_rad - tol) | (np.abs(stern[seg]) >= stern_max_rad - tol)
+        rows.append({"name": leg["name"],
+                     "rudder_reversals_per_min": reversals_per_minute(rudder[seg], duration),
+                     "stern_reversals_per_min": reversals_per_minute(stern[seg], duration),
+                     "saturated_fraction": float(np.mean(sat)) if len(sat) else None})
+    return rows

@@ -5,7 +5,7 @@ import json
 import math
 from pathlib import Path
 
-from hil_sim.metrics import jitter_summary, score_commands, score_tracking
+from hil_sim.metrics import jitter_summary, score_commands, score_leg_activity, score_navigation, score_tracking
 
 WAYPOINT_NAMES = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 
@@ -28,6 +28,15 @@ def build_metrics(record) -> dict:
     commands = score_commands(record.frames.as_dict(), math.radians(params["SMC_RUD_MAX_DEG"]),
                               math.radians(params["SMC_STN_MAX_DEG"]), params["SPD_RPM_MAX"]) \
         if len(record.frames) else {}
+    frames = record.frames.as_dict() if len(record.frames) else {}
+    rud_max, stn_max = math.radians(params["SMC_RUD_MAX_DEG"]), math.radians(params["SMC_STN_MAX_DEG"])
+    setup = record.setup
+    navigation = score_navigation(record.truth.as_dict(), frames, tracking["legs"],
+                                  getattr(setup, "withhold_fixes_s", None)) if frames else None
+    if navigation is not None:
+        navigation["counts"] = {k: v for k, v in record.firmware_counts.items()
+                                if k not in ("failsafe_entries", "frames_run")}
+    sensors = getattr(setup, "sensors", None)
     stats = record.executive_stats
     guidance = stats["tasks"].get("guidance", {})
     control = stats["tasks"].get("control", {})
@@ -53,6 +62,10 @@ def build_metrics(record) -> dict:
         "frame_compute_bench_us": jitter_summary(record.frames.column("compute_us")),
         **commands,
         "failsafe_entries": record.firmware_counts["failsafe_entries"],
+        "sensors": sensors.name if sensors is not None else "ideal",
+        "sensor_seed": getattr(setup, "sensor_seed", None) if sensors is not None else None,
+        "leg_activity": score_leg_activity(frames, tracking["legs"], rud_max, stn_max) if frames else [],
+        "navigation": navigation,
         "actuator_clamps": record.plant_clamps,
         "link_stats": record.link_stats,
         "executive": stats,
@@ -95,6 +108,19 @@ def summary_table(metrics: dict) -> str:
         lines.append(f"  {leg['name']:<4} {_f(leg['xtrack_rms_m']):>9} {_f(leg['settled_xtrack_rms_m']):>10} "
                      f"{_f(leg['vtrack_rms_m']):>11} {_f(leg['settled_vtrack_rms_m']):>10} "
                      f"{_f(leg['mean_heading_correction_deg']):>9} {_f(leg['mean_pitch_correction_deg']):>14}")
+    nav = metrics.get("navigation")
+    if nav is not None and metrics.get("sensors", "ideal") != "ideal":
+        lines.append(f"sensors {metrics['sensors']} (seed {metrics['sensor_seed']})  nav error horizontal rms/max "
+                     f"{_f(nav['horizontal_error_m']['rms'])}/{_f(nav['horizontal_error_m']['max'])} m  depth "
+                     f"{_f(nav['depth_error_m']['rms'], '{:.3f}')} m  heading {_f(nav['heading_error_deg']['rms'])} deg")
+        withheld = nav.get("fixes_withheld")
+        if withheld is not None:
+            lines.append(f"fixes withheld {withheld['duration_s']:.0f} s from {withheld['start_s']:.0f} s: "
+                         f"{withheld['travelled_m']:.0f} m travelled, error {withheld['error_start_m']:.2f} -> "
+                         f"{withheld['error_end_m']:.2f} m ({_f(withheld['growth_per_100m_m'])} m per 100 m)")
+    for leg in metrics.get("leg_activity", []):
+        lines.append(f"  {leg['name']:<4} rudder/stern reversals/min {leg['rudder_reversals_per_min']:.1f}/"
+                     f"{leg['stern_reversals_per_min']:.1f}  saturated {100 * (leg['saturated_fraction'] or 0):.0f} %")
     lines.append(f"frames {metrics['frames']}  overruns {metrics['overruns']}  frame compute p50/max "
                  f"{_f(metrics['frame_compute_us']['p50'], '{:.0f}')}/{_f(metrics['frame_compute_us']['max'], '{:.0f}')} µs"
                  f"  rudder reversals/min {_f(metrics.get('rudder_reversals_per_min'), '{:.1f}')}"

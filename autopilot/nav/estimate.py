@@ -1,7 +1,7 @@
 """The filter's output at a frame's time: the NavInput that guidance and control use, and the estimate
 with its uncertainty for the logs and the ground station.
 
-NavInput: position extrapolated to t_us on the velocity over the ground (water track + the current state),
+NavInput: the smoothed position (state + output offset, autopilot.nav.filter) extrapolated to t_us on the velocity over the ground (water track + the current state),
 depth extrapolated on the down velocity, attitude, filtered body rates and the filtered water-relative
 velocity (what the sliding-mode laws are designed on). Multiply and add only; the floats of NavEstimate
 are made here, at the firmware's edge of the filter.
@@ -49,8 +49,8 @@ def nav_output(p: NavParams, h: HealthParams, s: NavState, t_us: int):
     vn = s.vn_in + s.cn_cms * p.m_per_cm
     ve = s.ve_in + s.ce_cms * p.m_per_cm
     dt = seconds(ar, t_us - s.t_pos_us)
-    north = s.pn_m + vn * dt
-    east = s.pe_m + ve * dt
+    north = s.pn_m + s.off_n_m + vn * dt
+    east = s.pe_m + s.off_e_m + ve * dt
     depth = s.depth + s.vd_in * seconds(ar, t_us - s.t_depth_us)
     nav = NavInput(t_us=t_us, north_m=f(north), east_m=f(east), depth_m=f(depth), roll_rad=f(s.roll),
                    pitch_rad=f(s.pitch), heading_rad=f(s.heading), u_m_s=f(s.u), v_m_s=f(s.v), w_m_s=f(s.w),

@@ -22,9 +22,16 @@ at or before it, predicted forward to t_fix), and corrects the present state thr
 F(Delta) P(t_fix) H^T (exact for a pure prediction since t_fix). A fix older than the ring is refused
 and counted as late.
 
+Smooth output: a correction of the horizontal position (a fix, bottom track) moves the state at once but
+the position handed to guidance only over NAV_OUT_TAU_S: the output is state + offset, the offset takes
+minus each correction and decays by dt / tau per DVL prediction (the output predictor of PX4's EKF2 works
+the same way). Guidance differentiates the cross-track error, so a 0.3 m fix jump would otherwise read as a
+0.6 m/s cross-track rate for one frame.
+
 Gates: the normalised innovation squared (chi-square) against NAV_GATE_FIX (2 degrees of freedom) for fixes
 and bottom track, NAV_GATE_1D (1 degree of freedom) for depth; a rejected sample is counted and changes
-nothing. Per sample only multiply, add and compare; sin/cos by the polynomials of arith.py.
+nothing, except that after NAV_REJ_RESET rejections in a row the estimate is taken to be what left, and the
+next sample restarts it (depth: the measured depth; position: the fix, with the fix's variance). Per sample only multiply, add and compare; sin/cos by the polynomials of arith.py.
 """
 from __future__ import annotations
 
@@ -69,6 +76,8 @@ class NavParams:
     var_min: Any
     cur_var_init: Any
     ring_len: int
+    inv_out_tau: Any       # 1 / NAV_OUT_TAU_S
+    rej_reset: int         # NAV_REJ_RESET: consecutive gate rejections after which a sample is accepted
 
 
 @dataclass(frozen=True)
@@ -108,12 +117,16 @@ class NavState:
     p_pp: Any
     p_pc: Any
     p_cc: Any
+    off_n_m: Any           # output offset (output = state + offset), decaying to zero
+    off_e_m: Any
     ring: tuple            # (t_us, pn, pe, cn, ce, p_pp, p_pc, p_cc, vn_in, ve_in), oldest first
     fixes_accepted: int = 0
     fixes_rejected: int = 0
     fixes_late: int = 0
     bottom_rejected: int = 0
     depth_rejected: int = 0
+    depth_rej_run: int = 0     # consecutive rejections: at NAV_REJ_RESET the next one is accepted
+    fix_rej_run: int = 0
 
 
 def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
@@ -134,7 +147,8 @@ def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
         gate_fix=n(params["NAV_GATE_FIX"]), gate_1d=n(params["NAV_GATE_1D"]),
         cm_per_m=n(CM_PER_M), m_per_cm=n(1.0 / CM_PER_M), one=ar.one, pn_max=n(PN_MAX),
         pos_var_max=n(POS_VAR_MAX_M2), cur_var_max=n(CUR_VAR_MAX), var_min=n(VAR_MIN), cur_var_init=n(CUR_VAR_INIT),
-        ring_len=int(params["NAV_RING_LEN"]),
+        ring_len=int(params["NAV_RING_LEN"]), inv_out_tau=n(1.0 / params["NAV_OUT_TAU_S"]),
+        rej_reset=int(params["NAV_REJ_RESET"]),
     )
 
 
@@ -144,7 +158,8 @@ def initial_nav_state(p: NavParams) -> NavState:
                     p_rate=z, q_rate=z, r_rate=z, pn_rate=p.one, vel_ready=False, t_dvl_us=0, t_bottom_us=0,
                     u=z, v=z, w=z, pn_vel=p.one, vn_in=z, ve_in=z, vd_in=z, depth_ready=False, t_depth_us=0,
                     depth=z, pn_depth=p.one, pos_ready=False, t_pos_us=0, t_fix_us=0, pn_m=z, pe_m=z, cn_cms=z,
-                    ce_cms=z, p_pp=p.pos_var_max, p_pc=z, p_cc=p.cur_var_init, ring=())
+                    ce_cms=z, p_pp=p.pos_var_max, p_pc=z, p_cc=p.cur_var_init, off_n_m=z, off_e_m=z,
+                    ring=())
 
 
 # ---- scalar normalised filter -------------------------------------------------------------------
@@ -222,7 +237,9 @@ def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     p_pp = clamp(s.p_pp + a * (s.p_pc + s.p_pc + a * s.p_cc) + p.q_pos * (dt * dt), p.var_min, p.pos_var_max)
     p_pc = s.p_pc + a * s.p_cc
     p_cc = clamp(s.p_cc + p.q_cur * dt, p.var_min, p.cur_var_max)
-    return replace(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc)
+    keep = p.one - clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
+    return replace(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc, off_n_m=s.off_n_m * keep,
+                   off_e_m=s.off_e_m * keep)
 
 
 def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
@@ -263,7 +280,9 @@ def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
     if (inn * inn + ine * ine) * inv_s > p.gate_fix:
         return replace(s, bottom_rejected=s.bottom_rejected + 1)
     kp, kc = s.p_pc * inv_s, s.p_cc * inv_s
-    return replace(s, pn_m=s.pn_m + kp * inn, pe_m=s.pe_m + kp * ine, cn_cms=s.cn_cms + kc * inn,
+    dn, de = kp * inn, kp * ine
+    return replace(s, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn, off_e_m=s.off_e_m - de,
+                   cn_cms=s.cn_cms + kc * inn,
                    ce_cms=s.ce_cms + kc * ine,
                    p_pp=clamp(s.p_pp - kp * s.p_pc, p.var_min, p.pos_var_max),
                    p_pc=s.p_pc - kp * s.p_cc, p_cc=clamp(s.p_cc - kc * s.p_cc, p.var_min, p.cur_var_max))
@@ -279,10 +298,13 @@ def _depth(p: NavParams, s: NavState, d: DepthSample) -> NavState:
     pn = _grow(p, s.pn_depth, p.c_depth, dt)
     innov = z - pred
     zn = innov * p.inv_sig_depth
-    if zn * zn * ratio(p.rt, p.one, pn + p.one) > p.gate_1d:
-        return replace(s, t_depth_us=d.t_us, depth=pred, pn_depth=pn, depth_rejected=s.depth_rejected + 1)
+    if zn * zn * ratio(p.rt, p.one, pn + p.one) > p.gate_1d and s.depth_rej_run < p.rej_reset:
+        return replace(s, t_depth_us=d.t_us, depth=pred, pn_depth=pn, depth_rejected=s.depth_rejected + 1,
+                       depth_rej_run=s.depth_rej_run + 1)
+    if s.depth_rej_run >= p.rej_reset:
+        return replace(s, t_depth_us=d.t_us, depth=z, pn_depth=p.one, depth_rej_run=0)
     depth, pn = _kf1(p, pred, pn, innov)
-    return replace(s, t_depth_us=d.t_us, depth=depth, pn_depth=pn)
+    return replace(s, t_depth_us=d.t_us, depth=depth, pn_depth=pn, depth_rej_run=0)
 
 
 def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
@@ -295,7 +317,7 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
             return s
         return replace(s, pos_ready=True, t_pos_us=s.t_dvl_us, t_fix_us=f.t_us, pn_m=zn, pe_m=ze,
                        p_pp=clamp(r, p.var_min, p.pos_var_max), p_pc=ar.zero, p_cc=p.cur_var_init,
-                       fixes_accepted=s.fixes_accepted + 1)
+                       fixes_accepted=s.fixes_accepted + 1, fix_rej_run=0)
     past = None
     for entry in reversed(s.ring):
         if entry[0] <= f.t_us:
@@ -317,14 +339,19 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
         s = _predict_pos(p, s, f.t_us)
     inn, ine = zn - pn_f, ze - pe_f
     inv_s = ratio(p.rt, p.one, ppp + r)
-    if (inn * inn + ine * ine) * inv_s > p.gate_fix:
-        return replace(s, fixes_rejected=s.fixes_rejected + 1)
+    if (inn * inn + ine * ine) * inv_s > p.gate_fix and s.fix_rej_run < p.rej_reset:
+        return replace(s, fixes_rejected=s.fixes_rejected + 1, fix_rej_run=s.fix_rej_run + 1)
+    if s.fix_rej_run >= p.rej_reset:   # the estimate, not the fixes, has left: restart from this fix
+        return replace(s, t_fix_us=f.t_us, pn_m=zn, pe_m=ze, p_pp=clamp(r, p.var_min, p.pos_var_max),
+                       p_pc=ar.zero, fix_rej_run=0, fixes_accepted=s.fixes_accepted + 1)
     # cross-covariance of the present state with the state at t_fix: F(now - t_fix) P(t_fix) H^T
     a = seconds(ar, s.t_pos_us - f.t_us) * p.m_per_cm
     kp = (ppp + a * ppc) * inv_s
     kc = ppc * inv_s
-    return replace(s, t_fix_us=f.t_us, pn_m=s.pn_m + kp * inn, pe_m=s.pe_m + kp * ine,
+    dn, de = kp * inn, kp * ine
+    return replace(s, t_fix_us=f.t_us, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn,
+                   off_e_m=s.off_e_m - de,
                    cn_cms=s.cn_cms + kc * inn, ce_cms=s.ce_cms + kc * ine,
                    p_pp=clamp(s.p_pp - kp * (ppp + a * ppc), p.var_min, p.pos_var_max),
                    p_pc=s.p_pc - kp * ppc, p_cc=clamp(s.p_cc - kc * ppc, p.var_min, p.cur_var_max),
-                   fixes_accepted=s.fixes_accepted + 1)
+                   fixes_accepted=s.fixes_accepted + 1, fix_rej_run=0)
