@@ -17,7 +17,7 @@ FRAME_COLUMNS = (
     # what the laws flew on (the latched NavInput) and the navigation filter's uncertainty and health
     "nav_north_m", "nav_east_m", "nav_depth_m", "nav_heading_rad", "nav_pos_sigma_m", "nav_flags",
 )
-_INT_COLUMNS = frozenset({"frame_index", "leg_index", "reached_index", "nav_flags"})
+_INT_COLUMNS = frozenset({"frame_index", "leg_index", "reached_index"})
 _NAN = float("nan")
 _TEXT_COLUMNS = frozenset({"guid_h_mode", "guid_v_mode"})
 
