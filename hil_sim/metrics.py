@@ -243,7 +243,7 @@ def score_leg_activity(frames: dict, legs: list, rudder_max_rad: float, stern_ma
     rudder = np.asarray(frames.get("rudder_cmd_rad", []), dtype=float)
     stern = np.asarray(frames.get("stern_cmd_rad", []), dtype=float)
     rows = []
-    tol = 1e-6
+    tol = 1e-4    # a Q16.16 limit differs from the float one by up to 1.5e-5 rad
     for leg in legs:
         seg = (t >= leg["t_start_s"]) & (t <= leg["t_end_s"])
         duration = leg["t_end_s"] - leg["t_start_s"]
