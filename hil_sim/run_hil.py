@@ -37,6 +37,7 @@ from hil_sim.processes import HilRunError, start_child, wait_ready_file
 from hil_sim.run_inproc import AutopilotSetup, RunRecord, load_mission
 from hil_sim.scenario import KNOT_M_S, Scenario, ScenarioError, load_scenario
 from hil_sim.truth_log import TruthLog
+from hil_sim.sensor_presets import nav_param_overrides
 from hil_sim.vehicle import load_vehicle
 
 LINKS = ("udp", "pty")
@@ -62,6 +63,23 @@ def _noise_args(noise) -> list[str]:
         value = getattr(noise, name)
         if value:
             args += [option, repr(value / scale)]
+    return args
+
+
+def _sensor_args(setup) -> list[str]:
+    """--sensors FILE-or-PRESET, --sensor-seed and --withhold-fixes for the simulator (sensor mode)."""
+    spec = getattr(setup, "sensors", None)
+    if spec is None:
+        return []
+    from hil_sim.sensor_presets import PRESETS
+
+    if PRESETS.get(spec.name) is spec:
+        name = spec.name
+    else:
+        raise ValueError(f"sensor suite {spec.name!r}: only the presets cross to the simulator process here")
+    args = ["--sensors", name, "--sensor-seed", str(setup.sensor_seed)]
+    if setup.withhold_fixes_s is not None:
+        args += ["--withhold-fixes", f"{setup.withhold_fixes_s[0]!r},{setup.withhold_fixes_s[1]!r}"]
     return args
 
 
@@ -157,7 +175,7 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
                    "--exit-on-complete", "--exit-when-sim-stops",
                    "--parent-pid", str(os.getpid()), "--param", f"SPD_CRUISE_M_S={scenario.speed_command_m_s!r}",
                    "--gcs", gcs]
-        for name, value in setup.param_overrides:
+        for name, value in (*nav_param_overrides(getattr(setup, "sensors", None)), *setup.param_overrides):
             ap_argv += ["--param", f"{name}={value!r}"]
         if fault_side in ("autopilot", "both"):
             ap_argv += list(fault_args)
@@ -174,7 +192,7 @@ def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()
             sim_url = f"udpout:127.0.0.1:{ready['local_address'][1]}"
         sim_argv = [python, "-m", "hil_sim.cli_sim", "--link", sim_url, *scenario_args, mode,
                     "--out", str(out_dir), "--duration-s", repr(duration), "--stop-on-complete",
-                    "--parent-pid", str(os.getpid()), *_noise_args(setup.noise),
+                    "--parent-pid", str(os.getpid()), *_noise_args(setup.noise), *_sensor_args(setup),
                     *(fault_args if fault_side in ("sim", "both") else ()), *sim_args]
         sim = start_child("simulator", sim_argv, out_dir / "sim.log")
         children.append(sim)
@@ -270,7 +288,8 @@ def _load_record(out_dir: Path, scenario, setup, link, params, mission_file, rea
         scenario=scenario, setup=setup, link=link,
         waypoints_ned=[wp.as_tuple() for wp in mission_file.mission.waypoints],
         truth=truth, frames=frames, executive_stats=ap["executive"],
-        firmware_counts={"failsafe_entries": ap["failsafe"]["entries"], "frames_run": ap["frames_run"]},
+        firmware_counts={"failsafe_entries": ap["failsafe"]["entries"], "frames_run": ap["frames_run"],
+                         **(ap.get("navigation") or {})},
         plant_clamps=sim["plant_clamps"], sim_time_s=sim["sim_time_s"], wall_time_s=sim["loop_wall_s"],
         mission_complete=bool(ap["mission_complete"]), params=params, vehicle=load_vehicle(scenario.vehicle),
         link_stats=link_stats(sim, ap, realtime, cable_counters),

@@ -37,7 +37,9 @@ from firmware_iface.hil_messages import (
     odometry_from_snapshot,
     simulator_heartbeat,
 )
+from firmware_iface.hil_sensors import boundary_message, sensor_messages
 from hil_sim.run_inproc import build_plant
+from hil_sim.sensor_models import SensorSuite
 from hil_sim.sensors import NavSensors
 from hil_sim.server_config import (  # noqa: F401  (ServerConfig, LockstepTimeout, ... are this module's API too)
     AUTOPILOT_SILENCE_NS,
@@ -85,6 +87,7 @@ class SimServer:
         noise = config.noise
         self.sensors = NavSensors(noise) if noise is not None and not noise.is_off else None
         self.session = config.session if config.session is not None else random.randrange(256)
+
         self.actuators = ActuatorDecoder(config.scaling)
         self.counters = ServerCounters()
         self.steps_per_sample = int(round(PLANT_RATE_HZ / config.state_rate_hz))
@@ -108,6 +111,14 @@ class SimServer:
         self.step_late_ns = array("q")           # real time: step start - its deadline
         self.latency_ns = array("q")             # real time: answer arrival - wall time its sample was sent
         self.schedule_t0_ns = 0                  # real time: the wall time of simulated time 0
+        self.suite = None
+        self._sensor_out: list = []          # sensor messages of the current window, in sample order
+        if config.sensors is not None:
+            self.suite = SensorSuite(config.sensors, seed=config.sensor_seed,
+                                     seabed_depth_m=scenario.seabed_depth_m)
+            if config.withhold_fixes_s is not None:
+                self.suite.withhold_fixes(*config.withhold_fixes_s)
+            self._sense(self.snap)
 
     # ---- the loops ---------------------------------------------------------------------------------
     def run(self) -> str:
@@ -149,6 +160,15 @@ class SimServer:
         self.snap = self.plant.snapshot()
         self.truth.append(self.snap)
         self.busy_ns["plant_and_truth_log"] += self.perf_ns() - p0
+        if self.suite is not None:
+            self._sense(self.snap)
+
+    def _sense(self, snap) -> None:
+        """Sensor mode: the samples due at this step, encoded and kept until the window's boundary."""
+        p0 = self.perf_ns()
+        for sample in self.suite.samples_at(snap):
+            self._sensor_out.extend(sensor_messages(sample, self.home))
+        self.busy_ns["sensors"] += self.perf_ns() - p0
 
     def apply(self, sample) -> None:
         """Apply a valid answer (disarmed = planes neutral, propeller stopped); leaves a safe action."""
@@ -177,8 +197,17 @@ class SimServer:
 
     # ---- wire --------------------------------------------------------------------------------------
     def state_messages(self, snap) -> tuple:
-        """ODOMETRY (+ HIL_STATE_QUATERNION) for a snapshot, with the sensor noise applied once."""
+        """ODOMETRY (+ HIL_STATE_QUATERNION) for a snapshot, with the sensor noise applied once.
+        Sensor mode: the window's sensor messages, then the boundary marker (HIL_STATE_QUATERNION too,
+        for loggers: the autopilot does not fly on it)."""
         p0 = self.perf_ns()
+        if self.suite is not None:
+            msgs = tuple(self._sensor_out) + (boundary_message(snap.t_us, self.session),)
+            self._sensor_out = []
+            if self.config.send_hil_state:
+                msgs += (hil_state_quaternion_from_snapshot(snap, self.home),)
+            self.busy_ns["encode"] += self.perf_ns() - p0
+            return msgs
         sensed = self._sensed(snap)
         msgs = (odometry_from_snapshot(sensed, self.session),)
         if self.config.send_hil_state:
@@ -194,6 +223,13 @@ class SimServer:
             snap, north_m=nav.north_m, east_m=nav.east_m, depth_m=nav.depth_m, roll_rad=nav.roll_rad,
             pitch_rad=nav.pitch_rad, heading_rad=nav.heading_rad, u_water_m_s=nav.u_m_s, v_water_m_s=nav.v_m_s,
             w_water_m_s=nav.w_m_s, p_rad_s=nav.p_rad_s, q_rad_s=nav.q_rad_s, r_rad_s=nav.r_rad_s)
+
+    def resend_messages(self, msgs) -> tuple:
+        """What a lockstep re-send repeats: everything (navigation solution), or only the boundary in
+        sensor mode (the samples are not sent twice)."""
+        if self.suite is None:
+            return msgs
+        return tuple(m for m in msgs if m.get_type() == "ODOMETRY" and m.quality == 0)
 
     def send(self, msgs) -> None:
         """Send messages (re-packed with new sequence numbers, same values)."""
@@ -320,6 +356,10 @@ class SimServer:
             "busy_s": {name: round(ns / 1e9, 6) for name, ns in self.busy_ns.items()},
             "plant_clamps": self.plant.clamp_counts,
             "noise": dataclasses.asdict(self.config.noise) if self.config.noise is not None else None,
+            "sensors": None if self.suite is None else {
+                "suite": self.config.sensors.name, "seed": self.config.sensor_seed, "samples": dict(self.suite.counts),
+                "fixes_withheld": self.suite.fixes_withheld,
+                "draws": {"heading_bias_rad": self.suite.heading_bias_rad, "dvl_scale": self.suite.dvl_scale}},
             "events": self.events,
             **self.extra,
         }

@@ -17,6 +17,7 @@ from firmware_iface.hil_contract import (
     ActuatorScaling,
 )
 from hil_sim.scenario import Scenario
+from hil_sim.sensor_presets import SensorSpec
 from hil_sim.sensors import SensorNoise
 
 SIM_DT_NS = SIM_STEP_US * 1000
@@ -53,6 +54,9 @@ class ServerConfig:
     mute_for_s: float = 0.0                  # for this long: simulated s in real time, wall s in lockstep
     session: int | None = None               # None = a random session number (contract §9)
     scaling: ActuatorScaling = DEFAULT_SCALING
+    sensors: SensorSpec | None = None        # sensor mode (lockstep): samples instead of the navigation solution
+    sensor_seed: int = 1
+    withhold_fixes_s: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         duration = self.scenario.time_limit_s if self.duration_s is None else self.duration_s

@@ -1,6 +1,7 @@
 """The simulator's lockstep loop: the handshake of docs/hil-interface.md §10.2.
 
-At each frame boundary t_k = k * 500 ms the state sample stamped t_k is sent, and the plant does not
+At each frame boundary t_k = k * 500 ms the state sample stamped t_k is sent (sensor mode: every sensor
+message of the window (t_{k-1}, t_k], then the boundary marker stamped t_k; a re-send repeats the marker only), and the plant does not
 step past t_k until a valid HIL_ACTUATOR_CONTROLS with time_usec == t_k has arrived. Silence for
 LOCKSTEP_RESEND (wall clock) re-sends the same sample (same stamp, same values: the sensor noise is drawn
 once per boundary); answers with another stamp are late answers to earlier samples (counted, ignored);
@@ -76,7 +77,7 @@ def exchange(server, snap):
                 f"autopilot silent in lockstep: no answer to t_k = {t_k} µs after "
                 f"{cfg.lockstep_timeout_us / 1e6:g} s, {resends} re-sends")
         if now >= next_resend:
-            server.send(msgs)
+            server.send(server.resend_messages(msgs))
             resends += 1
             server.counters.resends += 1
             next_resend += resend_ns

@@ -10,6 +10,12 @@ its own I/O rows, so Firmware itself stays free of I/O. The two drivers are `Loc
 (autopilot/app/hil_lockstep.py: one frame per sample stamp) and `RealtimeEdge` (hil_realtime.py: 2 Hz on
 the wall clock, latching the newest sample).
 
+Sensor mode (contract "Sensor mode"): when a stream starts with a boundary marker instead of a navigation
+solution, the Firmware is rebuilt with its navigation filter; ATTITUDE, SCALED_PRESSURE, the DVL's
+velocity-only ODOMETRY and GPS_INPUT are decoded into samples (firmware_iface/hil_sensors.py), kept until
+the boundary (at most NAV_SAMPLES_MAX, beyond that counted) and offered to the Firmware before the frame
+of that boundary runs. Refused sensor messages are counted by reason.
+
 Streams and sessions (contract §9): the first valid sample starts a stream; a sample whose session
 number (reset_counter) differs, or whose stamp is 0 after later stamps of the same session (every
 session's time starts at 0), starts a new stream: the firmware's input history and laws are reset and the
@@ -32,11 +38,13 @@ from dataclasses import asdict, dataclass, field
 
 from firmware_iface.platform.frame_log import FrameLog
 from autopilot.executive import Task
-from autopilot.firmware import (BUDGET_CONTROL_US, BUDGET_GUIDANCE_US, BUDGET_TELEMETRY_US, BUDGET_WRITE_US,
-                                Firmware)
+from autopilot.firmware import (BUDGET_CONTROL_US, BUDGET_GUIDANCE_US, BUDGET_NAV_US, BUDGET_TELEMETRY_US,
+                                BUDGET_WRITE_US, NAV_SAMPLES_MAX, Firmware)
 from autopilot.frame import FrameConfig
 from firmware_iface.codec import MavEndpoint
 from firmware_iface.hil_contract import DEFAULT_SCALING, HEARTBEAT_PERIOD_US, ActuatorScaling
+from firmware_iface.hil_sensors import SensorDecodeCounters, decode_sensor, is_boundary, is_dvl, merge_dvl
+from firmware_iface.hil_state import StateSample
 from firmware_iface.hil_messages import (
     SIMULATOR_CUSTOM_MODE_LOCKSTEP,
     AutopilotMode,
@@ -53,6 +61,14 @@ EVENT_LOG_SIZE = 64
 HEARTBEAT_PERIOD_NS = HEARTBEAT_PERIOD_US * 1000
 # What the reference simulator's HEARTBEAT says once it has stopped stepping (MAV_STATE_STANDBY).
 SIM_STOPPED_STATUS = simulator_heartbeat(lockstep=True, running=False).system_status
+SENSOR_MESSAGES = frozenset({"ATTITUDE", "SCALED_PRESSURE", "GPS_INPUT"})
+
+
+@dataclass(frozen=True)
+class BoundaryStamp:
+    """Sensor mode's frame boundary, in the place of a NavInput: only its time stamp."""
+
+    t_us: int
 
 
 @dataclass
@@ -110,6 +126,9 @@ class HilEdge:
         self._drain_started_ns = 0
         self._mismatch_logged = False
         self.busy_ns = Counter()
+        self.sensor_decode = SensorDecodeCounters()
+        self._sensor_buffer: list = []
+        self.sensor_samples_dropped = 0
         self.gcs = gcs
         if gcs is not None:
             gcs.bind(self)
@@ -139,7 +158,8 @@ class HilEdge:
     def base_table(self, latch: Task) -> tuple[Task, ...]:
         """latch (given) -> guidance -> control (both timed) -> write_outputs -> telemetry (slack)."""
         fw = self.firmware
-        return (
+        nav = (Task("navigation", 1, BUDGET_NAV_US, fw.navigation_task),) if fw.navigation else ()
+        return nav + (
             latch,
             Task("guidance", 1, BUDGET_GUIDANCE_US, self._timed_guidance),
             Task("control", 1, BUDGET_CONTROL_US, self._timed_control),
@@ -162,7 +182,8 @@ class HilEdge:
         info = self.firmware.last_info
         if info is not None:
             self.frame_log.append(info, self.firmware.output, self._control_ns / 1000.0,
-                                  t_us=self.last_answer_stamp_us)
+                                  t_us=self.last_answer_stamp_us, nav=self.firmware.latched,
+                                  estimate=self.firmware.nav_estimate)
 
     # ---- output --------------------------------------------------------------------------------------
     def answer_stamp_us(self, firmware_t_us: int) -> int:
@@ -224,7 +245,11 @@ class HilEdge:
         p0 = self._drain_started_ns = self._perf_ns()
         for msg in self.endpoint.poll():
             kind = msg.get_type()
-            if kind == "ODOMETRY":
+            if kind in SENSOR_MESSAGES or (kind == "ODOMETRY" and is_dvl(msg)):
+                self._on_sensor_message(msg, kind)
+            elif kind == "ODOMETRY" and is_boundary(msg):
+                self._on_sample(StateSample(nav=BoundaryStamp(int(msg.time_usec)), session=int(msg.reset_counter)))
+            elif kind == "ODOMETRY":
                 sample = self.decoder.decode(msg)
                 if sample is not None:
                     self._on_sample(sample)
@@ -235,6 +260,22 @@ class HilEdge:
             else:
                 self.counters.other_messages[kind] += 1
         self.busy_ns["drain"] += self._perf_ns() - p0
+
+    def _on_sensor_message(self, msg, kind: str) -> None:
+        sample, reason = decode_sensor(msg)
+        self.sensor_decode.count(kind, reason)
+        if sample is None:
+            return
+        if len(self._sensor_buffer) >= NAV_SAMPLES_MAX:
+            self.sensor_samples_dropped += 1
+            return
+        self._sensor_buffer.append(sample)
+
+    def take_sensor_samples(self) -> list:
+        """The sensor samples received since the last call, DVL tracks of one ping joined."""
+        samples = merge_dvl(self._sensor_buffer)
+        self._sensor_buffer = []
+        return samples
 
     def _is_new_stream(self, sample) -> bool:
         if self.session is None or sample.session != self.session:
@@ -257,6 +298,13 @@ class HilEdge:
         self.handle_sample(sample.nav, now)
 
     def _start_stream(self, sample) -> None:
+        navigation = isinstance(sample.nav, BoundaryStamp)
+        if navigation != self.firmware.navigation:
+            armed = self.firmware.armed
+            self.firmware = Firmware(self.cfg, on_output=self._on_output, navigation=navigation)
+            self.firmware.armed = armed
+            self.on_new_stream()
+            log.info("sensor stream: the navigation filter %s", "runs" if navigation else "is off")
         first = self.session is None
         self.session = sample.session
         self.last_stamp_us = None
@@ -354,4 +402,16 @@ class HilEdge:
             "armed": fw.armed,
             "disarmed_frames": fw.disarmed_frames,
             "gcs": self.gcs.stats() if self.gcs is not None else None,
+            "navigation": _navigation_stats(self) if fw.navigation else None,
         }
+
+
+def _navigation_stats(edge: HilEdge) -> dict:
+    """The sensor side of autopilot_stats.json: decoded and refused sensor messages, the filter's counts."""
+    fw = edge.firmware
+    st = fw.nav_state
+    return {"sensor_decoded": dict(edge.sensor_decode.decoded), "sensor_refused": dict(edge.sensor_decode.refused),
+            "sensor_samples_dropped": edge.sensor_samples_dropped + fw.samples_dropped,
+            "nav_failsafe_frames": fw.nav_failsafe_frames, "fixes_accepted": st.fixes_accepted,
+            "fixes_rejected": st.fixes_rejected, "fixes_late": st.fixes_late, "bottom_rejected": st.bottom_rejected,
+            "depth_rejected": st.depth_rejected}

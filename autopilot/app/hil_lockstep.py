@@ -1,5 +1,7 @@
 """The autopilot's lockstep driver (docs/hil-interface.md §10.2): the samples' stamps are its clock.
 
+In sensor mode the boundary marker stamped t_k plays the sample's part: the sensor samples received since
+the last boundary are offered first, then the frame runs (its navigation task filters them).
 On a sample stamped t_k the executive is ticked at t_k (SimClock), which runs exactly one frame; the
 frame's write_outputs sends the answer with time_usec = t_k and it is stored. A duplicate stamp (the
 simulator re-sent t_k because the answer was late or lost) is answered by re-sending the stored answer,
@@ -22,7 +24,7 @@ from types import SimpleNamespace
 
 from firmware_iface.platform.clocks import SimClock
 from autopilot.app.gcs_link import LockstepGcsClock
-from autopilot.app.hil_adapter import HilEdge
+from autopilot.app.hil_adapter import BoundaryStamp, HilEdge
 from firmware_iface.platform.link_wait import wait_readable_any
 from autopilot.executive import Executive, Task
 from autopilot.firmware import BUDGET_LATCH_US
@@ -74,7 +76,10 @@ class LockstepEdge(HilEdge):
         gcs = self.gcs
         if gcs is not None:
             gcs.commit()
-        self.firmware.offer_input(nav)
+        if isinstance(nav, BoundaryStamp):
+            self.firmware.offer_samples(self.take_sensor_samples())
+        else:
+            self.firmware.offer_input(nav)
         t_ns = nav.t_us * 1000
         self.sim_clock.set_time_ns(t_ns)
         p0 = self._perf_ns()

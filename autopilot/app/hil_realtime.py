@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from autopilot.app.hil_adapter import HilEdge
+from autopilot.app.hil_adapter import BoundaryStamp, HilEdge
 from firmware_iface.platform.link_wait import wait_readable_any
 from autopilot.executive import Executive, Task
 from autopilot.firmware import BUDGET_HOUSEKEEPING_US
@@ -92,6 +92,9 @@ class RealtimeEdge(HilEdge):
         )
 
     def handle_sample(self, nav, rx_ns: int) -> None:
+        if isinstance(nav, BoundaryStamp):   # sensor mode is lockstep only in this version: nothing to fly on
+            self.counters.samples_not_due += 1
+            return
         self.firmware.offer_input(dataclasses.replace(nav, t_us=rx_ns // 1000))
         self._pending_stamp_us = nav.t_us
 

@@ -66,6 +66,12 @@ def build_parser() -> argparse.ArgumentParser:
     for option, _field, _scale, help_text in NOISE_OPTIONS:
         unit = help_text.rsplit("(", 1)[1].rstrip(")").replace("/", "_").upper()
         p.add_argument(option, type=float, default=0.0, metavar=unit, help=help_text + " (default 0: off)")
+    p.add_argument("--sensors", metavar="PRESET|FILE",
+                   help="lockstep: send sensor samples (survey, mems, a .toml file; docs/sensors.md) instead of the "
+                        "navigation solution (ideal, the default unless the scenario has [sensors])")
+    p.add_argument("--sensor-seed", type=int, metavar="N", help="seed of the sensor models (default: the scenario's)")
+    p.add_argument("--withhold-fixes", metavar="START_S,DURATION_S",
+                   help="USBL fixes measured in this window are not delivered")
     p.add_argument("--mute-at-s", type=float, metavar="S",
                    help="test option: fall silent (send nothing) at this simulated time")
     p.add_argument("--mute-for-s", type=float, default=0.0, metavar="S",
@@ -109,6 +115,15 @@ def build_config(args):
     for option, name, scale, _help in NOISE_OPTIONS:
         value = _finite(option, getattr(args, option.lstrip("-").replace("-", "_")))
         noise_values[name] = value * scale
+    from hil_sim.commands.run import sensor_options
+    from hil_sim.sensor_presets import SensorSpecError
+
+    try:
+        spec, sensor_seed, withhold = sensor_options(args, scenario)
+    except SensorSpecError as exc:
+        raise CommandLineError(str(exc)) from exc
+    if spec is not None and not args.lockstep:
+        raise CommandLineError("--sensors needs --lockstep in this version (real-time sensor mode is not written)")
     try:
         noise = SensorNoise(seed=args.noise_seed, **noise_values)
         for option, value in (("--lockstep-resend-ms", args.lockstep_resend_ms),
@@ -124,7 +139,8 @@ def build_config(args):
             lockstep_timeout_us=int(round(args.lockstep_timeout_s * 1e6)),
             command_hold_us=int(round(args.command_hold_ms * 1000)),
             stop_on_complete=args.stop_on_complete, mute_at_s=_finite("--mute-at-s", args.mute_at_s),
-            mute_for_s=_finite("--mute-for-s", args.mute_for_s), session=args.session)
+            mute_for_s=_finite("--mute-for-s", args.mute_for_s), session=args.session,
+            sensors=spec, sensor_seed=sensor_seed, withhold_fixes_s=withhold)
     except ValueError as exc:
         raise CommandLineError(str(exc)) from exc
 
