@@ -171,3 +171,21 @@ def merge_dvl(samples: list) -> list:
         else:
             out.append(s)
     return out
+
+
+def sensor_streams(*, ahrs_hz: float, dvl_hz: float, depth_hz: float, fix_hz: float, bottom_track: bool = True,
+                   frame_hz: float = 2.0, signed: bool = False) -> tuple:
+    """Sensor mode's simulator-to-autopilot streams for firmware_iface.bandwidth.budget (frame sizes from
+    really encoding each message with non-zero content)."""
+    from firmware_iface.bandwidth import SIM_TO_AUTOPILOT, Stream, frame_bytes
+
+    ahrs = sensor_messages(AhrsSample(123_456_780_000, 0.01, -0.07, 1.2, 0.001, -0.002, 0.03))[0]
+    depth = sensor_messages(DepthSample(123_456_780_000, 31.0))[0]
+    dvl = sensor_messages(DvlSample(123_456_780_000, True, 1.5, 0.04, 0.01, True, 1.2, 0.03, 0.02))
+    fix = sensor_messages(FixSample(123_456_780_000, 301.25, -12.5, 2.0, FIX_USBL))[0]
+    rows = [("ATTITUDE", ahrs, ahrs_hz), ("SCALED_PRESSURE", depth, depth_hz),
+            ("ODOMETRY (DVL water track)", dvl[1], dvl_hz), ("GPS_INPUT", fix, fix_hz),
+            ("ODOMETRY (boundary)", boundary_message(123_456_780_000, 7), frame_hz)]
+    if bottom_track:
+        rows.append(("ODOMETRY (DVL bottom track)", dvl[0], dvl_hz))
+    return tuple(Stream(name, SIM_TO_AUTOPILOT, frame_bytes(msg, signed=signed), float(rate)) for name, msg, rate in rows)
