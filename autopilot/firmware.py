@@ -36,7 +36,7 @@ from autopilot.executive import Task
 from autopilot.frame import FrameConfig, frame_control, frame_guidance, initial_frame_state
 from autopilot.guidance import initial_guidance_state
 from autopilot.nav.estimate import nav_output
-from autopilot.nav.filter import initial_nav_state, make_nav_params, nav_step
+from autopilot.nav.filter import initial_nav_state, make_nav_params, nav_command, nav_step
 from autopilot.nav.health import NOT_READY, make_health_params, stops_mission
 from autopilot.waypoints import SequencerState
 from autopilot.records import NEUTRAL_STOP, ActuatorCommand, NavInput
@@ -69,6 +69,7 @@ class Firmware:
         self._housekeeping = housekeeping
         self._pending: NavInput | None = None
         self._latched: NavInput | None = None
+        self._latched_velocity: tuple | None = None   # the filter's velocity over the ground (navigation)
         self._guidance = None
         self._cmd: ActuatorCommand = NEUTRAL_STOP
         self._cmd_t_us = 0
@@ -146,7 +147,8 @@ class Firmware:
     def navigation_task(self, frame: int, release_ns: int) -> None:
         """The filter over the samples since the last frame, then its estimate at the release time."""
         p = self._nav_p
-        state = self.nav_state
+        num = p.ar.num
+        state = nav_command(self.nav_state, num(self.output.rudder_rad), num(self.output.stern_plane_rad))
         for sample in self._samples:
             state = nav_step(p, state, sample)
         self._samples = []
@@ -162,6 +164,9 @@ class Firmware:
 
     def latch_inputs(self, frame: int, release_ns: int) -> None:
         self._latched = self._pending
+        est = self.nav_estimate
+        self._latched_velocity = (est.vn_m_s, est.ve_m_s, est.vd_m_s) \
+            if self.navigation and est is not None and self._pending is not None else None
 
     def guidance(self, frame: int, release_ns: int) -> None:
         """Guidance task: failsafe and arming checks, then sequencing, track errors, psi_com / theta_com."""
@@ -186,7 +191,7 @@ class Firmware:
             self.last_info = None
             self.disarmed_frames += 1
             return
-        self._guidance = frame_guidance(self.cfg, self.state, nav)
+        self._guidance = frame_guidance(self.cfg, self.state, nav, self._latched_velocity)
 
     def control(self, frame: int, release_ns: int) -> None:
         """Control task: the sliding-mode heading and pitch laws and the speed law on guidance's commands.

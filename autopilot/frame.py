@@ -230,8 +230,13 @@ class GuidanceResult:
     psi_crab: object
 
 
-def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> GuidanceResult:
-    """Guidance half of a frame: waypoint sequencing, track errors d1/d2, psi_com and theta_com."""
+def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
+                   ground_velocity_ned: tuple | None = None) -> GuidanceResult:
+    """Guidance half of a frame: waypoint sequencing, track errors d1/d2, psi_com and theta_com.
+
+    ground_velocity_ned: (north, east, down) m/s over the ground from the navigation filter, or None (the
+    navigation solution). Given, guidance's d_dot is this velocity on the leg's normals instead of the
+    difference of successive track errors (see _rates_from_velocity)."""
     ar = cfg.ar
     numbers = _nav_numbers(ar, nav)
     north, east, depth = numbers[0], numbers[1], numbers[2]
@@ -245,6 +250,9 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> Guidan
         err = track_errors(leg, north, east, depth)
         guid_h_state = initial_guidance_state(cfg.guid_h)
         guid_v_state = initial_guidance_state(cfg.guid_v)
+    if ground_velocity_ned is not None:
+        guid_h_state, guid_v_state = _rates_from_velocity(cfg, leg, err, guid_h_state, guid_v_state,
+                                                          ground_velocity_ned)
 
     cur = current_observer_step(cfg.cur, state.cur, nav.t_us, north, east, *numbers[3:9])
     psi_crab, _ = crab_angle(cfg.cur, cur, leg.right_n, leg.right_e)
@@ -254,6 +262,25 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> Guidan
     theta_com = leg.theta0_rad - theta_corr
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,
                           psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab)
+
+
+# ---- navigation filter: filtered cross-track rates (docs/navigation.md, "Guidance on filtered rates") ----
+def _rates_from_velocity(cfg: FrameConfig, leg: LegGeometry, err, guid_h: GuidanceState, guid_v: GuidanceState,
+                         ground_velocity_ned: tuple):
+    """Guidance takes d_dot as (d - d_prev) / dt; with a filtered velocity over the ground, d_prev is set to
+    d - d_dot_filtered * dt, so the law's derivative is the velocity on the leg's right and up normals (no
+    difference of estimated positions, whose fix corrections would read as cross-track rates). A state
+    without history (a leg's first frame) is left as it is: no derivative there, as before."""
+    ar = cfg.ar
+    vn, ve, vd = (ar.num(x) for x in ground_velocity_ned)
+    dt = cfg.guid_h.dt_s
+    if guid_h.has_prev:
+        d1_dot = vn * leg.right_n + ve * leg.right_e
+        guid_h = replace(guid_h, d_prev_m=err.d1_m - d1_dot * dt)
+    if guid_v.has_prev:
+        d2_dot = vn * leg.up_n + ve * leg.up_e + vd * leg.up_d
+        guid_v = replace(guid_v, d_prev_m=err.d2_m - d2_dot * cfg.guid_v.dt_s)
+    return guid_h, guid_v
 
 
 def frame_step(cfg: FrameConfig, state: FrameState, nav: NavInput):

@@ -27,6 +27,7 @@ class NavEstimate:
     heading_rad: float
     vn_m_s: float
     ve_m_s: float
+    vd_m_s: float
     current_n_m_s: float
     current_e_m_s: float
     pos_var_m2: float
@@ -46,8 +47,8 @@ def nav_output(p: NavParams, h: HealthParams, s: NavState, t_us: int):
         return None, None
     ar = p.ar
     f = ar.to_float
-    vn = s.vn_in + s.cn_cms * p.m_per_cm
-    ve = s.ve_in + s.ce_cms * p.m_per_cm
+    vn = s.vn_in + (s.cn_cms + s.off_cn_cms) * p.m_per_cm
+    ve = s.ve_in + (s.ce_cms + s.off_ce_cms) * p.m_per_cm
     dt = seconds(ar, t_us - s.t_pos_us)
     north = s.pn_m + s.off_n_m + vn * dt
     east = s.pe_m + s.off_e_m + ve * dt
@@ -56,7 +57,7 @@ def nav_output(p: NavParams, h: HealthParams, s: NavState, t_us: int):
                    pitch_rad=f(s.pitch), heading_rad=f(s.heading), u_m_s=f(s.u), v_m_s=f(s.v), w_m_s=f(s.w),
                    p_rad_s=f(s.p_rate), q_rad_s=f(s.q_rate), r_rad_s=f(s.r_rate))
     est = NavEstimate(t_us=t_us, north_m=nav.north_m, east_m=nav.east_m, depth_m=nav.depth_m,
-                      heading_rad=nav.heading_rad, vn_m_s=f(vn), ve_m_s=f(ve),
+                      heading_rad=nav.heading_rad, vn_m_s=f(vn), ve_m_s=f(ve), vd_m_s=f(s.vd_in),
                       current_n_m_s=f(s.cn_cms) / 100.0, current_e_m_s=f(s.ce_cms) / 100.0,
                       pos_var_m2=f(s.p_pp), current_var_m2_s2=f(s.p_cc) / 1.0e4, flags=flags,
                       fixes_accepted=s.fixes_accepted, fixes_rejected=s.fixes_rejected, fixes_late=s.fixes_late,

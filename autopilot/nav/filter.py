@@ -6,8 +6,12 @@ reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
 - attitude (roll, pitch, heading), per axis: x <- x + gyro * dt, measured by the AHRS angle; covariance
   normalised by the measurement variance (Pn = P / R). The Euler rates are taken as the body rates (small
   roll and pitch); the AHRS heading bias is not observable here and stays in the estimate.
-- body rates (p, q, r) and water-relative velocity (u, v, w), per axis: random walk driven by an angular
-  / linear acceleration sigma, measured by the gyro / the DVL water track.
+- body rates (p, q, r) and water-relative velocity (u, v, w), per axis, predicted at the AHRS rate by the
+  vehicle's linear steering and diving models (NAV_M_*: v, r from v, r and the rudder; w, q from theta, w, q
+  and the stern plane; the commands in force are the firmware's last output) plus a white acceleration
+  (NAV_ANG_ACC_DPS2, NAV_VEL_ACC_MPS2, per sqrt(Hz)), measured by the gyro / the DVL water track. With the
+  model coefficients at 0 they are random walks. The model carries the dynamics between samples, so the
+  noise can be filtered hard without the lag a random walk would need for it.
 - depth: x <- x + v_down * dt (the DVL velocity rotated to NED), measured by the pressure depth.
 - horizontal position, per axis north and east, state [p (m), c (cm/s)]: c is the velocity over the ground
   not explained by the water track (the ocean current, plus the slowly varying dead-reckoning error):
@@ -22,9 +26,9 @@ at or before it, predicted forward to t_fix), and corrects the present state thr
 F(Delta) P(t_fix) H^T (exact for a pure prediction since t_fix). A fix older than the ring is refused
 and counted as late.
 
-Smooth output: a correction of the horizontal position (a fix, bottom track) moves the state at once but
-the position handed to guidance only over NAV_OUT_TAU_S: the output is state + offset, the offset takes
-minus each correction and decays by dt / tau per DVL prediction (the output predictor of PX4's EKF2 works
+Smooth output: a correction of the horizontal position or of the current (a fix, bottom track) moves the
+state at once but the position and velocity handed to guidance only over NAV_OUT_TAU_S: the output is
+state + offset, the offset takes minus each correction and decays by dt / tau per DVL prediction (the output predictor of PX4's EKF2 works
 the same way). Guidance differentiates the cross-track error, so a 0.3 m fix jump would otherwise read as a
 0.6 m/s cross-track rate for one frame.
 
@@ -59,8 +63,12 @@ class NavParams:
     inv_sig_depth: Any
     c_hdg: Any             # (gyro sigma / heading sigma)^2 per s^2: Pn grows by c * dt^2 per sample
     c_att: Any
-    c_rate: Any            # (angular acceleration sigma / gyro sigma)^2
-    c_vel: Any             # (acceleration sigma / water-track sigma)^2
+    c_rate: Any            # (angular acceleration PSD / gyro variance): Pn grows by c * dt per AHRS sample
+    c_vel: Any             # (acceleration PSD / water-track variance)
+    m_v: tuple             # sway: v_dot = m_v[0] v + m_v[1] r + m_v[2] rudder
+    m_r: tuple             # yaw:  r_dot = m_r[0] v + m_r[1] r + m_r[2] rudder
+    m_w: tuple             # heave: w_dot = m_w[0] theta + m_w[1] w + m_w[2] q + m_w[3] stern
+    m_q: tuple             # pitch: q_dot = m_q[0] theta + m_q[1] w + m_q[2] q + m_q[3] stern
     c_depth: Any           # (water-track sigma / depth sigma)^2
     q_pos: Any             # water-track variance (m^2/s^2): position variance grows by q_pos * dt^2
     q_cur: Any             # current random walk ((cm/s)^2 per s)
@@ -102,7 +110,7 @@ class NavState:
     pn_vel: Any
     vn_in: Any             # water velocity rotated to NED (m/s): the dead-reckoning input
     ve_in: Any
-    vd_in: Any             # down velocity for the depth prediction (bottom track if valid)
+    vd_in: Any             # down velocity (the filtered water velocity rotated; no vertical current assumed)
     depth_ready: bool
     t_depth_us: int
     depth: Any
@@ -119,6 +127,10 @@ class NavState:
     p_cc: Any
     off_n_m: Any           # output offset (output = state + offset), decaying to zero
     off_e_m: Any
+    off_cn_cms: Any        # the same for the current handed to guidance (velocity over the ground)
+    off_ce_cms: Any
+    rudder_rad: Any        # the commands in force (the firmware's last output), inputs of the models
+    stern_rad: Any
     ring: tuple            # (t_us, pn, pe, cn, ce, p_pp, p_pc, p_cc, vn_in, ve_in), oldest first
     fixes_accepted: int = 0
     fixes_rejected: int = 0
@@ -142,6 +154,8 @@ def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
         inv_sig_depth=n(1.0 / sig_depth),
         c_hdg=n((sig_rate / sig_hdg) ** 2), c_att=n((sig_rate / sig_att) ** 2), c_rate=n((acc_ang / sig_rate) ** 2),
         c_vel=n((acc_lin / sig_wt) ** 2), c_depth=n((sig_wt / sig_depth) ** 2),
+        m_v=ar.vec(params[f"NAV_M_V{k}"] for k in "VRD"), m_r=ar.vec(params[f"NAV_M_R{k}"] for k in "VRD"),
+        m_w=ar.vec(params[f"NAV_M_W{k}"] for k in "TWQD"), m_q=ar.vec(params[f"NAV_M_Q{k}"] for k in "TWQD"),
         q_pos=n(sig_wt ** 2), q_cur=n(params["NAV_CUR_RW_CMS"] ** 2),
         r_bottom=n(CM_PER_M ** 2 * (sig_bt ** 2 + sig_wt ** 2)),
         gate_fix=n(params["NAV_GATE_FIX"]), gate_1d=n(params["NAV_GATE_1D"]),
@@ -159,6 +173,7 @@ def initial_nav_state(p: NavParams) -> NavState:
                     u=z, v=z, w=z, pn_vel=p.one, vn_in=z, ve_in=z, vd_in=z, depth_ready=False, t_depth_us=0,
                     depth=z, pn_depth=p.one, pos_ready=False, t_pos_us=0, t_fix_us=0, pn_m=z, pe_m=z, cn_cms=z,
                     ce_cms=z, p_pp=p.pos_var_max, p_pc=z, p_cc=p.cur_var_init, off_n_m=z, off_e_m=z,
+                    off_cn_cms=z, off_ce_cms=z, rudder_rad=z, stern_rad=z,
                     ring=())
 
 
@@ -172,7 +187,18 @@ def _kf1(p: NavParams, x, pn, innov):
 
 
 def _grow(p: NavParams, pn, c, dt):
+    """Normalised variance after dt of a white-noise-per-sample integration (c * dt^2)."""
     return clamp(pn + c * (dt * dt), p.var_min, p.pn_max)
+
+
+def _walk(p: NavParams, pn, c, dt):
+    """Normalised variance after dt of a white acceleration (c * dt)."""
+    return clamp(pn + c * dt, p.var_min, p.pn_max)
+
+
+def nav_command(s: NavState, rudder_rad, stern_rad) -> NavState:
+    """The actuator commands in force from now on (numbers of the filter's Arith)."""
+    return replace(s, rudder_rad=rudder_rad, stern_rad=stern_rad)
 
 
 # ---- per sample ---------------------------------------------------------------------------------
@@ -202,7 +228,16 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     dt = seconds(ar, a.t_us - s.t_att_us)
     pn_att = _grow(p, s.pn_att, p.c_att, dt)
     pn_hdg = _grow(p, s.pn_hdg, p.c_hdg, dt)
-    pn_rate = _grow(p, s.pn_rate, p.c_rate, dt)
+    pn_rate = _walk(p, s.pn_rate, p.c_rate, dt)
+    mv, mr, mw, mq = p.m_v, p.m_r, p.m_w, p.m_q
+    v_dot = mv[0] * s.v + mv[1] * s.r_rate + mv[2] * s.rudder_rad
+    r_dot = mr[0] * s.v + mr[1] * s.r_rate + mr[2] * s.rudder_rad
+    w_dot = mw[0] * s.pitch + mw[1] * s.w + mw[2] * s.q_rate + mw[3] * s.stern_rad
+    q_dot = mq[0] * s.pitch + mq[1] * s.w + mq[2] * s.q_rate + mq[3] * s.stern_rad
+    r_pred = s.r_rate + r_dot * dt
+    q_pred = s.q_rate + q_dot * dt
+    if s.vel_ready:
+        s = replace(s, v=s.v + v_dot * dt, w=s.w + w_dot * dt, pn_vel=_walk(p, s.pn_vel, p.c_vel, dt))
     roll_pred = s.roll + pr * dt
     pitch_pred = s.pitch + qr * dt
     hdg_pred = wrap_pi(ar, s.heading + rr * dt)
@@ -210,8 +245,8 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     pitch, _ = _kf1(p, pitch_pred, pn_att, pitch_m - pitch_pred)
     heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
     p_rate, pn_r = _kf1(p, s.p_rate, pn_rate, pr - s.p_rate)
-    q_rate, _ = _kf1(p, s.q_rate, pn_rate, qr - s.q_rate)
-    r_rate, _ = _kf1(p, s.r_rate, pn_rate, rr - s.r_rate)
+    q_rate, _ = _kf1(p, q_pred, pn_rate, qr - q_pred)
+    r_rate, _ = _kf1(p, r_pred, pn_rate, rr - r_pred)
     return replace(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
                    pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r)
 
@@ -239,7 +274,7 @@ def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     p_cc = clamp(s.p_cc + p.q_cur * dt, p.var_min, p.cur_var_max)
     keep = p.one - clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
     return replace(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc, off_n_m=s.off_n_m * keep,
-                   off_e_m=s.off_e_m * keep)
+                   off_e_m=s.off_e_m * keep, off_cn_cms=s.off_cn_cms * keep, off_ce_cms=s.off_ce_cms * keep)
 
 
 def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
@@ -249,8 +284,7 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
         return s
     wu, wv, ww = n(d.wt_u_m_s), n(d.wt_v_m_s), n(d.wt_w_m_s)
     if s.vel_ready:
-        dt = seconds(ar, d.t_us - s.t_dvl_us)
-        pn_vel = _grow(p, s.pn_vel, p.c_vel, dt)
+        pn_vel = s.pn_vel
         u, pn_u = _kf1(p, s.u, pn_vel, wu - s.u)
         v, _ = _kf1(p, s.v, pn_vel, wv - s.v)
         w, _ = _kf1(p, s.w, pn_vel, ww - s.w)
@@ -261,8 +295,8 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
         s = _predict_pos(p, s, d.t_us)
     s = replace(s, vel_ready=True, t_dvl_us=d.t_us, u=u, v=v, w=w, pn_vel=pn_u, vn_in=vn, ve_in=ve, vd_in=vd)
     if d.bottom_valid:
-        bn, be, bd = body_to_ned(ar, s.roll, s.pitch, s.heading, n(d.bt_u_m_s), n(d.bt_v_m_s), n(d.bt_w_m_s))
-        s = replace(s, vd_in=bd, t_bottom_us=d.t_us)
+        bn, be, _ = body_to_ned(ar, s.roll, s.pitch, s.heading, n(d.bt_u_m_s), n(d.bt_v_m_s), n(d.bt_w_m_s))
+        s = replace(s, t_bottom_us=d.t_us)
         if s.pos_ready:
             s = _bottom_update(p, s, (bn - vn) * p.cm_per_m, (be - ve) * p.cm_per_m)
     if s.pos_ready:
@@ -281,9 +315,10 @@ def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
         return replace(s, bottom_rejected=s.bottom_rejected + 1)
     kp, kc = s.p_pc * inv_s, s.p_cc * inv_s
     dn, de = kp * inn, kp * ine
+    dcn, dce = kc * inn, kc * ine
     return replace(s, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn, off_e_m=s.off_e_m - de,
-                   cn_cms=s.cn_cms + kc * inn,
-                   ce_cms=s.ce_cms + kc * ine,
+                   cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce, off_cn_cms=s.off_cn_cms - dcn,
+                   off_ce_cms=s.off_ce_cms - dce,
                    p_pp=clamp(s.p_pp - kp * s.p_pc, p.var_min, p.pos_var_max),
                    p_pc=s.p_pc - kp * s.p_cc, p_cc=clamp(s.p_cc - kc * s.p_cc, p.var_min, p.cur_var_max))
 
@@ -349,9 +384,10 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     kp = (ppp + a * ppc) * inv_s
     kc = ppc * inv_s
     dn, de = kp * inn, kp * ine
+    dcn, dce = kc * inn, kc * ine
     return replace(s, t_fix_us=f.t_us, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn,
-                   off_e_m=s.off_e_m - de,
-                   cn_cms=s.cn_cms + kc * inn, ce_cms=s.ce_cms + kc * ine,
+                   off_e_m=s.off_e_m - de, off_cn_cms=s.off_cn_cms - dcn, off_ce_cms=s.off_ce_cms - dce,
+                   cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce,
                    p_pp=clamp(s.p_pp - kp * (ppp + a * ppc), p.var_min, p.pos_var_max),
                    p_pc=s.p_pc - kp * ppc, p_cc=clamp(s.p_cc - kc * ppc, p.var_min, p.cur_var_max),
                    fixes_accepted=s.fixes_accepted + 1, fix_rej_run=0)
