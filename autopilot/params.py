@@ -85,7 +85,7 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_HDG_SIG_DEG", "deg", 0.001, 20.0, 0.3, "AHRS heading white noise, 1 sigma"),
     ParamDef("NAV_ATT_SIG_DEG", "deg", 0.001, 20.0, 0.2, "AHRS roll and pitch white noise, 1 sigma"),
     ParamDef("NAV_GYR_SIG_DPS", "deg/s", 0.001, 10.0, 0.1, "gyro white noise per sample, 1 sigma"),
-    ParamDef("NAV_ANG_ACC_DPS2", "deg/s^2", 0.001, 100.0, 0.02, "rate filter: model error, per sqrt(Hz)"),
+    ParamDef("NAV_ANG_ACC_DPS2", "deg/s^2", 0.001, 100.0, 0.005, "rate filter: model error, per sqrt(Hz)"),
     ParamDef("NAV_DVL_SIG_MPS", "m/s", 0.0005, 1.0, 0.01, "DVL bottom-track noise, 1 sigma"),
     ParamDef("NAV_DVW_SIG_MPS", "m/s", 0.0005, 1.0, 0.02, "DVL water-track noise, 1 sigma"),
     ParamDef("NAV_VEL_ACC_MPS2", "m/s^2", 0.0001, 10.0, 0.0005, "velocity filter: model error, per sqrt(Hz)"),
