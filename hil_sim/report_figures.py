@@ -373,6 +373,11 @@ def actuators(plt, runs):
     return fig
 
 
+def _navigation_figure(plt, runs):
+    from hil_sim.report_navigation import navigation
+    return navigation(plt, runs)
+
+
 FIGURES = (
     ("fig4_horizontal_track.png", "Fig. 4 style: horizontal track through the waypoints", horizontal_track),
     ("fig5_vertical_track.png", "Fig. 5 style: vertical track, depth along the planned path", vertical_track),
@@ -382,4 +387,6 @@ FIGURES = (
     ("errors_d1_per_leg.png", "Cross-track error d1 per leg", errors_d1),
     ("errors_d2_per_leg.png", "Vertical track error d2 per leg", errors_d2),
     ("actuators.png", "Actuators: rudder, stern plane and propeller, commanded vs actual", actuators),
+    ("navigation.png", "Navigation: estimate minus truth (position with the filter's sigma, depth, heading)",
+     _navigation_figure),
 )
