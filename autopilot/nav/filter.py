@@ -40,7 +40,7 @@ next sample restarts it (depth: the measured depth; position: the fix, with the 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 from autopilot.arith import Arith, clamp, sin_cos_approx, wrap_pi
@@ -177,6 +177,21 @@ def initial_nav_state(p: NavParams) -> NavState:
                     ring=())
 
 
+_STATE_FIELDS = frozenset(f.name for f in fields(NavState))
+
+
+def _with(s: NavState, **changes) -> NavState:
+    """`dataclasses.replace` without the per-field __init__ (the state has some 60 fields and is renewed
+    several times per sample): a new frozen NavState with `changes` applied."""
+    if not changes.keys() <= _STATE_FIELDS:
+        raise TypeError(f"NavState has no field {sorted(changes.keys() - _STATE_FIELDS)}")
+    new = object.__new__(NavState)
+    fields_ = new.__dict__
+    fields_.update(s.__dict__)
+    fields_.update(changes)
+    return new
+
+
 # ---- scalar normalised filter -------------------------------------------------------------------
 
 def _kf1(p: NavParams, x, pn, innov):
@@ -198,7 +213,7 @@ def _walk(p: NavParams, pn, c, dt):
 
 def nav_command(s: NavState, rudder_rad, stern_rad) -> NavState:
     """The actuator commands in force from now on (numbers of the filter's Arith)."""
-    return replace(s, rudder_rad=rudder_rad, stern_rad=stern_rad)
+    return _with(s, rudder_rad=rudder_rad, stern_rad=stern_rad)
 
 
 # ---- per sample ---------------------------------------------------------------------------------
@@ -223,7 +238,7 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     roll_m, pitch_m, hdg_m = n(a.roll_rad), n(a.pitch_rad), n(a.heading_rad)
     pr, qr, rr = n(a.p_rad_s), n(a.q_rad_s), n(a.r_rad_s)
     if not s.att_ready:
-        return replace(s, att_ready=True, t_att_us=a.t_us, roll=roll_m, pitch=pitch_m, heading=wrap_pi(ar, hdg_m),
+        return _with(s, att_ready=True, t_att_us=a.t_us, roll=roll_m, pitch=pitch_m, heading=wrap_pi(ar, hdg_m),
                        p_rate=pr, q_rate=qr, r_rate=rr, pn_att=p.one, pn_hdg=p.one, pn_rate=p.one)
     dt = seconds(ar, a.t_us - s.t_att_us)
     pn_att = _grow(p, s.pn_att, p.c_att, dt)
@@ -237,7 +252,7 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     r_pred = s.r_rate + r_dot * dt
     q_pred = s.q_rate + q_dot * dt
     if s.vel_ready:
-        s = replace(s, v=s.v + v_dot * dt, w=s.w + w_dot * dt, pn_vel=_walk(p, s.pn_vel, p.c_vel, dt))
+        s = _with(s, v=s.v + v_dot * dt, w=s.w + w_dot * dt, pn_vel=_walk(p, s.pn_vel, p.c_vel, dt))
     roll_pred = s.roll + pr * dt
     pitch_pred = s.pitch + qr * dt
     hdg_pred = wrap_pi(ar, s.heading + rr * dt)
@@ -247,7 +262,7 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     p_rate, pn_r = _kf1(p, s.p_rate, pn_rate, pr - s.p_rate)
     q_rate, _ = _kf1(p, q_pred, pn_rate, qr - q_pred)
     r_rate, _ = _kf1(p, r_pred, pn_rate, rr - r_pred)
-    return replace(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
+    return _with(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
                    pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r)
 
 
@@ -273,7 +288,7 @@ def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     p_pc = s.p_pc + a * s.p_cc
     p_cc = clamp(s.p_cc + p.q_cur * dt, p.var_min, p.cur_var_max)
     keep = p.one - clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
-    return replace(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc, off_n_m=s.off_n_m * keep,
+    return _with(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc, off_n_m=s.off_n_m * keep,
                    off_e_m=s.off_e_m * keep, off_cn_cms=s.off_cn_cms * keep, off_ce_cms=s.off_ce_cms * keep)
 
 
@@ -293,10 +308,10 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     vn, ve, vd = body_to_ned(ar, s.roll, s.pitch, s.heading, u, v, w)
     if s.pos_ready:
         s = _predict_pos(p, s, d.t_us)
-    s = replace(s, vel_ready=True, t_dvl_us=d.t_us, u=u, v=v, w=w, pn_vel=pn_u, vn_in=vn, ve_in=ve, vd_in=vd)
+    s = _with(s, vel_ready=True, t_dvl_us=d.t_us, u=u, v=v, w=w, pn_vel=pn_u, vn_in=vn, ve_in=ve, vd_in=vd)
     if d.bottom_valid:
         bn, be, _ = body_to_ned(ar, s.roll, s.pitch, s.heading, n(d.bt_u_m_s), n(d.bt_v_m_s), n(d.bt_w_m_s))
-        s = replace(s, t_bottom_us=d.t_us)
+        s = _with(s, t_bottom_us=d.t_us)
         if s.pos_ready:
             s = _bottom_update(p, s, (bn - vn) * p.cm_per_m, (be - ve) * p.cm_per_m)
     if s.pos_ready:
@@ -304,7 +319,7 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
         ring = s.ring + (entry,)
         if len(ring) > p.ring_len:
             ring = ring[1:]
-        s = replace(s, ring=ring)
+        s = _with(s, ring=ring)
     return s
 
 
@@ -312,11 +327,11 @@ def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
     inn, ine = zn_cms - s.cn_cms, ze_cms - s.ce_cms
     inv_s = ratio(p.rt, p.one, s.p_cc + p.r_bottom)
     if (inn * inn + ine * ine) * inv_s > p.gate_fix:
-        return replace(s, bottom_rejected=s.bottom_rejected + 1)
+        return _with(s, bottom_rejected=s.bottom_rejected + 1)
     kp, kc = s.p_pc * inv_s, s.p_cc * inv_s
     dn, de = kp * inn, kp * ine
     dcn, dce = kc * inn, kc * ine
-    return replace(s, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn, off_e_m=s.off_e_m - de,
+    return _with(s, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn, off_e_m=s.off_e_m - de,
                    cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce, off_cn_cms=s.off_cn_cms - dcn,
                    off_ce_cms=s.off_ce_cms - dce,
                    p_pp=clamp(s.p_pp - kp * s.p_pc, p.var_min, p.pos_var_max),
@@ -327,19 +342,19 @@ def _depth(p: NavParams, s: NavState, d: DepthSample) -> NavState:
     ar = p.ar
     z = ar.num(d.depth_m)
     if not s.depth_ready:
-        return replace(s, depth_ready=True, t_depth_us=d.t_us, depth=z, pn_depth=p.one)
+        return _with(s, depth_ready=True, t_depth_us=d.t_us, depth=z, pn_depth=p.one)
     dt = seconds(ar, d.t_us - s.t_depth_us)
     pred = s.depth + s.vd_in * dt
     pn = _grow(p, s.pn_depth, p.c_depth, dt)
     innov = z - pred
     zn = innov * p.inv_sig_depth
     if zn * zn * ratio(p.rt, p.one, pn + p.one) > p.gate_1d and s.depth_rej_run < p.rej_reset:
-        return replace(s, t_depth_us=d.t_us, depth=pred, pn_depth=pn, depth_rejected=s.depth_rejected + 1,
+        return _with(s, t_depth_us=d.t_us, depth=pred, pn_depth=pn, depth_rejected=s.depth_rejected + 1,
                        depth_rej_run=s.depth_rej_run + 1)
     if s.depth_rej_run >= p.rej_reset:
-        return replace(s, t_depth_us=d.t_us, depth=z, pn_depth=p.one, depth_rej_run=0)
+        return _with(s, t_depth_us=d.t_us, depth=z, pn_depth=p.one, depth_rej_run=0)
     depth, pn = _kf1(p, pred, pn, innov)
-    return replace(s, t_depth_us=d.t_us, depth=depth, pn_depth=pn, depth_rej_run=0)
+    return _with(s, t_depth_us=d.t_us, depth=depth, pn_depth=pn, depth_rej_run=0)
 
 
 def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
@@ -350,7 +365,7 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     if not s.pos_ready:
         if not s.vel_ready:
             return s
-        return replace(s, pos_ready=True, t_pos_us=s.t_dvl_us, t_fix_us=f.t_us, pn_m=zn, pe_m=ze,
+        return _with(s, pos_ready=True, t_pos_us=s.t_dvl_us, t_fix_us=f.t_us, pn_m=zn, pe_m=ze,
                        p_pp=clamp(r, p.var_min, p.pos_var_max), p_pc=ar.zero, p_cc=p.cur_var_init,
                        fixes_accepted=s.fixes_accepted + 1, fix_rej_run=0)
     past = None
@@ -360,7 +375,7 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
             break
     if past is None:
         if f.t_us < s.t_pos_us:
-            return replace(s, fixes_late=s.fixes_late + 1)
+            return _with(s, fixes_late=s.fixes_late + 1)
         past = (s.t_pos_us, s.pn_m, s.pe_m, s.cn_cms, s.ce_cms, s.p_pp, s.p_pc, s.p_cc, s.vn_in, s.ve_in)
     t0, pn0, pe0, cn0, ce0, ppp0, ppc0, pcc0, vn0, ve0 = past
     # the stored state predicted forward to the measurement time (a fix newer than the state: to t_fix)
@@ -375,9 +390,9 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     inn, ine = zn - pn_f, ze - pe_f
     inv_s = ratio(p.rt, p.one, ppp + r)
     if (inn * inn + ine * ine) * inv_s > p.gate_fix and s.fix_rej_run < p.rej_reset:
-        return replace(s, fixes_rejected=s.fixes_rejected + 1, fix_rej_run=s.fix_rej_run + 1)
+        return _with(s, fixes_rejected=s.fixes_rejected + 1, fix_rej_run=s.fix_rej_run + 1)
     if s.fix_rej_run >= p.rej_reset:   # the estimate, not the fixes, has left: restart from this fix
-        return replace(s, t_fix_us=f.t_us, pn_m=zn, pe_m=ze, p_pp=clamp(r, p.var_min, p.pos_var_max),
+        return _with(s, t_fix_us=f.t_us, pn_m=zn, pe_m=ze, p_pp=clamp(r, p.var_min, p.pos_var_max),
                        p_pc=ar.zero, fix_rej_run=0, fixes_accepted=s.fixes_accepted + 1)
     # cross-covariance of the present state with the state at t_fix: F(now - t_fix) P(t_fix) H^T
     a = seconds(ar, s.t_pos_us - f.t_us) * p.m_per_cm
@@ -385,7 +400,7 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     kc = ppc * inv_s
     dn, de = kp * inn, kp * ine
     dcn, dce = kc * inn, kc * ine
-    return replace(s, t_fix_us=f.t_us, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn,
+    return _with(s, t_fix_us=f.t_us, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn,
                    off_e_m=s.off_e_m - de, off_cn_cms=s.off_cn_cms - dcn, off_ce_cms=s.off_ce_cms - dce,
                    cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce,
                    p_pp=clamp(s.p_pp - kp * (ppp + a * ppc), p.var_min, p.pos_var_max),
