@@ -204,7 +204,7 @@ def score_navigation(truth: dict, frames: dict, legs: list, withheld_s: tuple | 
         "horizontal_error_m": _rms_max(horiz[ok]),
         "depth_error_m": _rms_max(dd[ok]),
         "heading_error_deg": _rms_max(dh[ok]),
-        "mean_pos_sigma_m": float(np.nanmean(sigma)) if np.any(np.isfinite(sigma)) else None,
+        "mean_pos_sigma_m": float(np.nanmean(sigma)) if np.any(np.isfinite(sigma)) else None,   # 0: ideal
         "legs": [],
     }
     d1 = np.asarray(frames["d1_m"], dtype=float)

@@ -1,7 +1,7 @@
 """The navigation figure of `auv-hil report`: the estimate the laws flew on against the truth, per run.
 
 Drawn from frames.csv (nav_* columns: the latched estimate and the filter's position sigma) and the 100 Hz
-truth at the frames' times. An `ideal` run shows zero error (the laws flew on the truth) and no sigma.
+truth at the frames' times. An `ideal` run shows zero error (the laws flew on the truth) and sigma 0.
 """
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def navigation(plt, runs):
         ax = axes[0, j]
         ax.plot(t, dn, lw=0.9, label="north error")
         ax.plot(t, de, lw=0.9, label="east error")
-        if np.any(np.isfinite(sigma)):
+        if np.any(sigma > 0):
             ax.fill_between(t, -sigma, sigma, color="0.8", label="filter ±1σ (per axis)", zorder=0)
         ax.set_ylabel("estimate − truth (m)")
         ax.set_title(f"{run.metrics.get('scenario', '')}  sensors {run.metrics.get('sensors', 'ideal')}")

@@ -36,7 +36,8 @@ class FrameLog:
         """Add the row of one frame: its FrameInfo, its ActuatorCommand and its compute time (µs).
 
         nav: the NavInput the frame used (its position and heading are logged; NaN without one);
-        estimate: the navigation filter's NavEstimate (position 1-sigma and health flags; NaN / 0 without).
+        estimate: the navigation filter's NavEstimate (position 1-sigma and health flags; 0 / 0 without: the
+        navigation solution is taken as exact).
 
         t_us: the time stamp to log (µs); default info.t_us. A real-time HIL autopilot passes the
         simulator's stamp of the sample it used, because its NavInput carries the local receive time.
@@ -48,7 +49,7 @@ class FrameLog:
             info.theta_com_rad, info.psi_crab_rad, info.current_n_m_s, info.current_e_m_s, info.sigma_heading, info.sigma_pitch, info.guid_h_mode, info.guid_v_mode,
             cmd.rudder_rad, cmd.stern_plane_rad, cmd.propeller_rpm, info.reached_index, compute_us,
             *((nav.north_m, nav.east_m, nav.depth_m, nav.heading_rad) if nav is not None else (_NAN,) * 4),
-            *((estimate.pos_var_m2 ** 0.5, estimate.flags) if estimate is not None else (_NAN, 0)),
+            *((estimate.pos_var_m2 ** 0.5, estimate.flags) if estimate is not None else (0.0, 0)),
         ))
 
     def __len__(self) -> int:

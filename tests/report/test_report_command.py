@@ -14,7 +14,7 @@ EXPECTED_PNGS = [name for name, _, _ in FIGURES]
 def test_every_figure_of_the_paper_and_the_extras_is_in_the_table():
     assert EXPECTED_PNGS == [
         "fig4_horizontal_track.png", "fig5_vertical_track.png", "fig6_track_3d.png", "fig7_8_heading.png",
-        "fig9_10_pitch.png", "errors_d1_per_leg.png", "errors_d2_per_leg.png", "actuators.png",
+        "fig9_10_pitch.png", "errors_d1_per_leg.png", "errors_d2_per_leg.png", "actuators.png", "navigation.png",
     ]
 
 
