@@ -20,8 +20,9 @@ import math
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.nav.samples import FIX_GPS, FIX_USBL, AhrsSample, DepthSample, DvlSample, FixSample
-from firmware_iface.geodesy import geodetic_to_ned, ned_to_geodetic
+from autopilot.geo import geodetic_to_ned, ned_to_geodetic
 from firmware_iface.hil_contract import DEFAULT_HOME, Home
+from firmware_iface.hil_state import _origin
 from firmware_iface.hil_decoding import checked_time_usec
 
 SURFACE_PRESSURE_HPA = 1013.25
@@ -70,7 +71,7 @@ def sensor_messages(sample, home: Home = DEFAULT_HOME) -> tuple:
                             sample.wt_w_m_s))
         return tuple(out)
     if kind is FixSample:
-        lat, lon, _ = ned_to_geodetic(home, sample.north_m, sample.east_m, 0.0)
+        lat, lon, _ = ned_to_geodetic(_origin(home), sample.north_m, sample.east_m, 0.0)
         return (mavlink.MAVLink_gps_input_message(
             time_usec=checked_time_usec(sample.t_us), gps_id=sample.source,
             ignore_flags=(mavlink.GPS_INPUT_IGNORE_FLAG_ALT | mavlink.GPS_INPUT_IGNORE_FLAG_VEL_HORIZ
@@ -149,7 +150,7 @@ def decode_sensor(msg, home: Home = DEFAULT_HOME):
             sigma = msg.horiz_accuracy
             if not (_finite(sigma) and 0.0 < sigma < 1000.0):
                 return None, "fix without a usable accuracy"
-            north, east, _ = geodetic_to_ned(home, msg.lat * 1e-7, msg.lon * 1e-7, home.alt_m)
+            north, east, _ = geodetic_to_ned(_origin(home), msg.lat * 1e-7, msg.lon * 1e-7, home.alt_m)
             if not (_finite(north, east) and abs(north) < 1e6 and abs(east) < 1e6):
                 return None, "fix out of range"
             return FixSample(checked_time_usec(msg.time_usec), north, east, float(sigma), int(msg.gps_id)), None
