@@ -19,11 +19,18 @@ import math
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.nav.samples import FIX_GPS, FIX_USBL, AhrsSample, DepthSample, DvlSample, FixSample
 from autopilot.geo import geodetic_to_ned, ned_to_geodetic
+from autopilot.nav.samples import (
+    FIX_GPS,
+    FIX_USBL,
+    AhrsSample,
+    DepthSample,
+    DvlSample,
+    FixSample,
+)
 from firmware_iface.hil_contract import DEFAULT_HOME, Home
-from firmware_iface.hil_state import _origin
 from firmware_iface.hil_decoding import checked_time_usec
+from firmware_iface.hil_state import _origin
 
 SURFACE_PRESSURE_HPA = 1013.25
 SEAWATER_RHO_G_HPA_PER_M = 1025.0 * 9.80665 / 100.0
@@ -78,7 +85,7 @@ def sensor_messages(sample, home: Home = DEFAULT_HOME) -> tuple:
                           | mavlink.GPS_INPUT_IGNORE_FLAG_VEL_VERT | mavlink.GPS_INPUT_IGNORE_FLAG_SPEED_ACCURACY
                           | mavlink.GPS_INPUT_IGNORE_FLAG_VERTICAL_ACCURACY | mavlink.GPS_INPUT_IGNORE_FLAG_HDOP
                           | mavlink.GPS_INPUT_IGNORE_FLAG_VDOP),
-            time_week_ms=0, time_week=0, fix_type=3, lat=int(round(lat * 1e7)), lon=int(round(lon * 1e7)),
+            time_week_ms=0, time_week=0, fix_type=3, lat=round(lat * 1e7), lon=round(lon * 1e7),
             alt=0.0, hdop=0.0, vdop=0.0, vn=0.0, ve=0.0, vd=0.0, speed_accuracy=0.0,
             horiz_accuracy=sample.sigma_m, vert_accuracy=0.0, satellites_visible=0, yaw=0),)
     raise TypeError(f"not a sensor sample: {kind.__name__}")

@@ -21,7 +21,14 @@ from __future__ import annotations
 import math
 import random
 
-from autopilot.nav.samples import FIX_GPS, FIX_USBL, AhrsSample, DepthSample, DvlSample, FixSample
+from autopilot.nav.samples import (
+    FIX_GPS,
+    FIX_USBL,
+    AhrsSample,
+    DepthSample,
+    DvlSample,
+    FixSample,
+)
 from hil_sim.sensor_presets import SensorSpec
 
 DEFAULT_SEABED_DEPTH_M = 100.0
@@ -62,8 +69,8 @@ class SensorSuite:
     def withhold_fixes(self, start_s: float, duration_s: float) -> None:
         """Measure but do not deliver the USBL fixes measured in [start_s, start_s + duration_s) (a test of
         dead reckoning; the random draws are the same as without it)."""
-        start_us = int(round(start_s * 1e6))
-        self._withhold = (start_us, start_us + int(round(duration_s * 1e6)))
+        start_us = round(start_s * 1e6)
+        self._withhold = (start_us, start_us + round(duration_s * 1e6))
 
     def samples_at(self, s) -> list:
         """The samples due at the snapshot's time, in a fixed order (AHRS, DVL, depth, fixes released)."""

@@ -40,7 +40,7 @@ next sample restarts it (depth: the measured depth; position: the fix, with the 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, fields
 from typing import Any
 
 from autopilot.arith import Arith, clamp, sin_cos_approx, wrap_pi

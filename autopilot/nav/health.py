@@ -37,9 +37,9 @@ class HealthParams:
 
 
 def make_health_params(p: NavParams, params: ParamSet) -> HealthParams:
-    return HealthParams(sens_timeout_us=int(round(params["NAV_SENS_TOUT_S"] * 1e6)),
-                        dvl_timeout_us=int(round(params["NAV_DVL_TOUT_S"] * 1e6)),
-                        fix_timeout_us=int(round(params["NAV_FIX_TOUT_S"] * 1e6)),
+    return HealthParams(sens_timeout_us=round(params["NAV_SENS_TOUT_S"] * 1e6),
+                        dvl_timeout_us=round(params["NAV_DVL_TOUT_S"] * 1e6),
+                        fix_timeout_us=round(params["NAV_FIX_TOUT_S"] * 1e6),
                         pos_var_max=p.ar.num(params["NAV_POS_SIG_MAX"] ** 2), fs_mask=int(params["NAV_FS_MASK"]))
 
 

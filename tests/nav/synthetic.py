@@ -1,5 +1,11 @@
 """Sample streams of a vehicle in straight-line motion, for the filter's table tests."""
-from autopilot.nav.samples import FIX_USBL, AhrsSample, DepthSample, DvlSample, FixSample
+from autopilot.nav.samples import (
+    FIX_USBL,
+    AhrsSample,
+    DepthSample,
+    DvlSample,
+    FixSample,
+)
 
 
 def straight_run(seconds_total: float, speed_m_s: float = 1.5, current_n_m_s: float = 0.0,

@@ -6,10 +6,16 @@ import pytest
 from autopilot.arith import FIXED, FLOAT
 from autopilot.nav.estimate import nav_output
 from autopilot.nav.filter import initial_nav_state, make_nav_params, nav_step
-from autopilot.nav.health import DIVERGED, DVL_LOST, FIX_LOST, NOT_READY, make_health_params, stops_mission
+from autopilot.nav.health import (
+    DIVERGED,
+    DVL_LOST,
+    FIX_LOST,
+    NOT_READY,
+    make_health_params,
+    stops_mission,
+)
 from autopilot.nav.samples import FIX_USBL, DvlSample, FixSample
 from autopilot.params import ParamSet
-
 from tests.nav.synthetic import straight_run
 
 
@@ -44,7 +50,7 @@ def test_a_late_fix_corrects_as_if_it_had_come_on_time():
     on_time = straight_run(60.0, current_e_m_s=0.4, fix_every_s=5.0, fix_latency_s=0.0)
     late = straight_run(60.0, current_e_m_s=0.4, fix_every_s=5.0, fix_latency_s=1.0)
     _, _, s0 = run(on_time)
-    p, h, s1 = run(late)
+    _p, _h, s1 = run(late)
     # the last fix (t = 60 s) has not arrived in the late stream: compare the states after the 55 s fix,
     # extrapolated to a common time, through the current and the position
     assert s1.ce_cms == pytest.approx(s0.ce_cms, abs=2.0)
@@ -53,7 +59,7 @@ def test_a_late_fix_corrects_as_if_it_had_come_on_time():
 
 def test_a_fix_older_than_the_ring_is_refused_and_counted():
     samples = straight_run(20.0, fixes=True, fix_every_s=5.0)
-    p, h, s = run(samples)
+    p, _h, s = run(samples)
     old = FixSample(1_000_000, 0.0, 0.0, 0.5, FIX_USBL)
     s2 = nav_step(p, s, old)
     assert s2.fixes_late == s.fixes_late + 1
@@ -62,7 +68,7 @@ def test_a_fix_older_than_the_ring_is_refused_and_counted():
 
 def test_an_outlier_fix_is_gated_and_counted_and_changes_nothing():
     samples = straight_run(30.0, fix_every_s=2.0)
-    p, h, s = run(samples)
+    p, _h, s = run(samples)
     t = s.t_pos_us
     outlier = FixSample(t, s.pn_m + 40.0, s.pe_m, 0.5, FIX_USBL)
     s2 = nav_step(p, s, outlier)
@@ -72,7 +78,7 @@ def test_an_outlier_fix_is_gated_and_counted_and_changes_nothing():
 
 def test_rejections_in_a_row_restart_the_position_from_the_fix():
     params = ParamSet.default()
-    p, h, s = run(straight_run(30.0), params=params)
+    p, _h, s = run(straight_run(30.0), params=params)
     t = s.t_pos_us
     for _ in range(params["NAV_REJ_RESET"]):
         s = nav_step(p, s, FixSample(t, 500.0, 7.0, 0.5, FIX_USBL))

@@ -1,17 +1,15 @@
 """The navigation task in the executive table: samples in, estimate latched, health to the failsafe;
 guidance's cross-track rate from the filter's velocity."""
-import math
 
 import pytest
 
 from autopilot.firmware import Firmware
 from autopilot.frame import build_frame_config, frame_guidance, initial_frame_state
 from autopilot.mission_file import parse_qgc_wpl
-from autopilot.nav.samples import AhrsSample, DepthSample, DvlSample
+from autopilot.nav.samples import DepthSample, DvlSample
 from autopilot.params import ParamSet
 from autopilot.records import NEUTRAL_STOP, NavInput
 from hil_sim.scenario import load_scenario
-
 from tests.nav.synthetic import straight_run
 
 

@@ -3,11 +3,24 @@ import dataclasses
 
 import pytest
 
-from autopilot.nav.samples import FIX_GPS, FIX_USBL, AhrsSample, DepthSample, DvlSample, FixSample
+from autopilot.nav.samples import (
+    FIX_GPS,
+    FIX_USBL,
+    AhrsSample,
+    DepthSample,
+    DvlSample,
+    FixSample,
+)
 from hil_sim.plant import PlantSnapshot
 from hil_sim.scenario import ScenarioError, load_scenario
 from hil_sim.sensor_models import SensorSuite
-from hil_sim.sensor_presets import MEMS, SURVEY, SensorSpecError, load_sensor_spec, nav_param_overrides
+from hil_sim.sensor_presets import (
+    MEMS,
+    SURVEY,
+    SensorSpecError,
+    load_sensor_spec,
+    nav_param_overrides,
+)
 
 
 def snapshot(t_us, depth_m=10.0):
