@@ -34,6 +34,7 @@ from pathlib import Path
 
 from firmware_iface.platform.frame_log import FrameLog
 from hil_sim.processes import HilRunError, start_child, wait_ready_file
+from autopilot.frame import mission_turn_plans
 from hil_sim.run_inproc import AutopilotSetup, RunRecord, load_mission
 from hil_sim.scenario import KNOT_M_S, Scenario, ScenarioError, load_scenario
 from hil_sim.truth_log import TruthLog
@@ -91,15 +92,17 @@ def _scenario_args(scenario: Scenario, scenario_ref: str) -> list[str]:
     except ScenarioError as exc:
         raise ValueError(f"the simulator cannot load scenario {scenario_ref!r}: {exc}") from exc
     args = ["--scenario", scenario_ref]
+    if named.vehicle != scenario.vehicle:
+        args += ["--vehicle", scenario.vehicle]
     if named.current_speed_m_s != scenario.current_speed_m_s:
         args += ["--current-kn", repr(scenario.current_speed_m_s / KNOT_M_S)]
     if named.current_toward_rad != scenario.current_toward_rad:
         args += ["--current-toward-deg", repr(math.degrees(scenario.current_toward_rad))]
     same = dataclasses.replace(named, time_limit_s=scenario.time_limit_s, current_speed_m_s=scenario.current_speed_m_s,
-                               current_toward_rad=scenario.current_toward_rad)
+                               current_toward_rad=scenario.current_toward_rad, vehicle=scenario.vehicle)
     if same != scenario:
         raise ValueError(f"scenario {scenario.name!r} differs from what {scenario_ref!r} loads in more than its "
-                         "time limit and current: pass scenario_ref, the name or .toml path the simulator should load")
+                         "time limit, current and vehicle: pass scenario_ref, the name or .toml path the simulator should load")
     return args
 
 
@@ -292,7 +295,8 @@ def _load_record(out_dir: Path, scenario, setup, link, params, mission_file, rea
         firmware_counts={"failsafe_entries": ap["failsafe"]["entries"], "frames_run": ap["frames_run"],
                          **(ap.get("navigation") or {})},
         plant_clamps=sim["plant_clamps"], sim_time_s=sim["sim_time_s"], wall_time_s=sim["loop_wall_s"],
-        mission_complete=bool(ap["mission_complete"]), params=params, vehicle=load_vehicle(scenario.vehicle),
+        mission_complete=bool(ap["mission_complete"]), params=params,
+        turn_plans=mission_turn_plans(mission_file.mission, params), vehicle=load_vehicle(scenario.vehicle),
         link_stats=link_stats(sim, ap, realtime, cable_counters),
     )
 

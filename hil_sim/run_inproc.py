@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from firmware_iface.platform.clocks import PerfCounter, SimClock
 from autopilot.executive import Executive
 from autopilot.firmware import Firmware
-from autopilot.frame import build_frame_config
+from autopilot.frame import build_frame_config, mission_turn_plans
 from autopilot.mission_file import parse_qgc_wpl
 from autopilot.params import ParamSet
 from hil_sim.current import OceanCurrent
@@ -43,11 +43,18 @@ class AutopilotSetup:
     withhold_fixes_s: tuple[float, float] | None = None   # (start, duration): USBL fixes not delivered
 
     def params(self, scenario: Scenario) -> ParamSet:
-        params = ParamSet.default().with_value("SPD_CRUISE_M_S", scenario.speed_command_m_s)
+        """Defaults, then the gains file's [params], the scenario's speed, the overrides; GainsError (a
+        ValueError) for a command limit above the gains file's [limits]."""
+        from autopilot.gains import check_command_limits, load_gains
+
+        gains = load_gains(self.gains)
+        params = ParamSet.default().with_values(dict(gains.params))
+        params = params.with_value("SPD_CRUISE_M_S", scenario.speed_command_m_s)
         for name, value in nav_param_overrides(self.sensors):
             params = params.with_value(name, value)
         for name, value in self.param_overrides:
             params = params.with_value(name, value)
+        check_command_limits(params, gains)
         return params
 
 
@@ -70,10 +77,12 @@ class RunRecord:
     params: ParamSet
     vehicle: object
     link_stats: dict
+    turn_plans: tuple = ()   # the autopilot's TurnPlan per leg (wheel-over, acceptance radius), for scoring
 
 
-def build_plant(scenario: Scenario):
-    vehicle = load_vehicle(scenario.vehicle)
+def build_plant(scenario: Scenario, vehicle=None):
+    """(vehicle, plant at the scenario's start); `vehicle` (a Vehicle) replaces the scenario's file when given."""
+    vehicle = load_vehicle(scenario.vehicle) if vehicle is None else vehicle
     current = OceanCurrent(speed_m_s=scenario.current_speed_m_s, toward_rad=scenario.current_toward_rad,
                            vertical_m_s=scenario.current_vertical_m_s)
     plant = Plant(vehicle, current=current, dt_s=PLANT_DT_S)
@@ -86,10 +95,11 @@ def load_mission(scenario: Scenario):
     return parse_qgc_wpl(scenario.mission_path.read_text())
 
 
-def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> RunRecord:
-    """Fly the scenario closed-loop in this process; stops when the mission completes or at the time limit."""
+def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup(), *, vehicle=None) -> RunRecord:
+    """Fly the scenario closed-loop in this process; stops when the mission completes or at the time limit.
+    `vehicle`: a Vehicle to fly instead of the scenario's file (a model-error case: scaled coefficients)."""
     wall_start = time.perf_counter()
-    vehicle, plant = build_plant(scenario)
+    vehicle, plant = build_plant(scenario, vehicle)
     mission_file = load_mission(scenario)
     params = setup.params(scenario)
     cfg = build_frame_config(mission_file.mission, params, setup.gains, arith=setup.arith)
@@ -143,6 +153,7 @@ def run_inproc(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup()) -> 
                          **(_nav_counts(firmware, suite) if suite is not None else {})},
         plant_clamps=dict(plant.clamp_counts), sim_time_s=sim_time_s,
         wall_time_s=time.perf_counter() - wall_start, mission_complete=complete, params=params,
+        turn_plans=mission_turn_plans(mission_file.mission, params),
         vehicle=vehicle, link_stats={"messages_to_autopilot": 0, "messages_to_sim": 0, "bad_crc": 0, "dropped": 0},
     )
 
