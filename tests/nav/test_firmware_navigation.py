@@ -60,7 +60,7 @@ def test_samples_beyond_the_bound_are_dropped_and_counted():
 
 
 def test_guidance_derivative_is_the_filtered_velocity_on_the_leg_normals():
-    cfg = config()
+    cfg = config(ParamSet.default().with_value("GUID_LAW", 0))     # the paper's PID heading law uses d_dot
     state = initial_frame_state(cfg)
     nav = NavInput(0, 0.0, 30.0, 1.0, 0.0, 0.0, 0.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0)
     g0 = frame_guidance(cfg, state, nav)
