@@ -298,8 +298,13 @@ class GuidanceResult:
     stop_propeller: bool = False    # end action "surface": propeller stopped, planes set to rise
 
 
-def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> GuidanceResult:
-    """Guidance half of a frame: waypoint sequencing, track errors d1/d2, psi_com and theta_com."""
+def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
+                   ground_velocity_ned: tuple | None = None) -> GuidanceResult:
+    """Guidance half of a frame: waypoint sequencing, track errors d1/d2, psi_com and theta_com.
+
+    ground_velocity_ned: (north, east, down) m/s over the ground from the navigation filter, or None (the
+    navigation solution). Given, guidance's d_dot is this velocity on the leg's normals instead of the
+    difference of successive track errors (see _rates_from_velocity)."""
     ar = cfg.ar
     numbers = _nav_numbers(ar, nav)
     north, east, depth = numbers[0], numbers[1], numbers[2]
@@ -317,6 +322,9 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> Guidan
         los_state = initial_los_state(cfg.los) if cfg.los is not None else None
         if seq_info.reached_index < len(cfg.loiter_frames) and cfg.loiter_frames[seq_info.reached_index] > 0:
             seq = replace(seq, loiter_left=cfg.loiter_frames[seq_info.reached_index])
+    if ground_velocity_ned is not None:
+        guid_h_state, guid_v_state = _rates_from_velocity(cfg, leg, err, guid_h_state, guid_v_state,
+                                                          ground_velocity_ned)
 
     cur = current_observer_step(cfg.cur, state.cur, nav.t_us, north, east, *numbers[3:9])
     u_com, inv_u = _leg_speed(cfg, seq)
@@ -388,6 +396,25 @@ class _LosGuidanceInfo:
 def _los_as_guidance_info(ar: Arith, info) -> _LosGuidanceInfo:
     return _LosGuidanceInfo(mode=0, saturated=info.saturated, d_dot_m_s=ar.zero, i_term_rad=info.integ,
                             bump_rad=ar.zero)
+
+
+# ---- navigation filter: filtered cross-track rates (docs/navigation.md, "Guidance on filtered rates") ----
+def _rates_from_velocity(cfg: FrameConfig, leg: LegGeometry, err, guid_h: GuidanceState, guid_v: GuidanceState,
+                         ground_velocity_ned: tuple):
+    """Guidance takes d_dot as (d - d_prev) / dt; with a filtered velocity over the ground, d_prev is set to
+    d - d_dot_filtered * dt, so the law's derivative is the velocity on the leg's right and up normals (no
+    difference of estimated positions, whose fix corrections would read as cross-track rates). A state
+    without history (a leg's first frame) is left as it is: no derivative there, as before."""
+    ar = cfg.ar
+    vn, ve, vd = (ar.num(x) for x in ground_velocity_ned)
+    dt = cfg.guid_h.dt_s
+    if guid_h.has_prev:
+        d1_dot = vn * leg.right_n + ve * leg.right_e
+        guid_h = replace(guid_h, d_prev_m=err.d1_m - d1_dot * dt)
+    if guid_v.has_prev:
+        d2_dot = vn * leg.up_n + ve * leg.up_e + vd * leg.up_d
+        guid_v = replace(guid_v, d_prev_m=err.d2_m - d2_dot * cfg.guid_v.dt_s)
+    return guid_h, guid_v
 
 
 def frame_step(cfg: FrameConfig, state: FrameState, nav: NavInput):

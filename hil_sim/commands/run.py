@@ -38,6 +38,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--current-kn", type=float, metavar="KN", help="override the scenario's current speed (knots)")
     parser.add_argument("--current-toward-deg", type=float, metavar="DEG",
                         help="override the direction the scenario's current flows toward (degrees)")
+    parser.add_argument("--sensors", metavar="PRESET|FILE",
+                        help="sensor suite: ideal (the navigation solution, no filter), survey, mems, or a .toml "
+                             "file (docs/sensors.md); default: the scenario's [sensors], else ideal")
+    parser.add_argument("--sensor-seed", type=int, metavar="N", help="seed of the sensor models (default: the "
+                                                                        "scenario's, else 1)")
+    parser.add_argument("--withhold-fixes", metavar="START_S,DURATION_S",
+                        help="USBL fixes measured in this window are not delivered (dead-reckoning test)")
     parser.add_argument("--json", action="store_true", help="print metrics.json instead of the summary")
 
 
@@ -71,6 +78,27 @@ def _with_current(scenario, current_kn, toward_deg):
             raise CommandLineError(f"--current-toward-deg {toward_deg}: must be a finite number of degrees")
         scenario = dataclasses.replace(scenario, current_toward_rad=math.radians(toward_deg))
     return scenario
+
+
+def sensor_options(args, scenario):
+    """(SensorSpec or None, seed, withheld-fix window or None) from the command line and the scenario."""
+    from hil_sim.sensor_presets import SensorSpecError, load_sensor_spec
+
+    name = args.sensors if args.sensors is not None else (scenario.sensors or "ideal")
+    spec = load_sensor_spec(name)
+    seed = args.sensor_seed if args.sensor_seed is not None else scenario.sensor_seed
+    withhold = None
+    if args.withhold_fixes is not None:
+        try:
+            start, duration = (float(x) for x in args.withhold_fixes.split(","))
+        except ValueError:
+            raise SensorSpecError(f"--withhold-fixes {args.withhold_fixes!r}: expected START_S,DURATION_S") from None
+        if not (start >= 0 and duration > 0):
+            raise SensorSpecError(f"--withhold-fixes {args.withhold_fixes!r}: start >= 0 and duration > 0")
+        if spec is None:
+            raise SensorSpecError("--withhold-fixes needs a sensor suite (--sensors survey|mems|FILE)")
+        withhold = (start, duration)
+    return spec, seed, withhold
 
 
 def check_run_inputs(scenario, gains: str, out: Path) -> None:
@@ -154,9 +182,12 @@ def run(args: argparse.Namespace) -> int:
     from hil_sim.run_folder import summary_table, write_run_folder
     from hil_sim.run_inproc import AutopilotSetup
     from hil_sim.scenario import ScenarioError, load_scenario
+    from hil_sim.sensor_presets import SensorSpecError
 
     if args.realtime and args.link == "inproc":
         raise CommandLineError("--realtime needs --link udp or pty (the in-process loop runs in simulated time)")
+    if args.realtime and args.sensors not in (None, "ideal"):
+        raise CommandLineError("--sensors needs lockstep (real-time sensor mode is not written in this version)")
     if args.fault and args.link == "inproc":
         raise CommandLineError("--fault needs --link udp or pty (the in-process loop has no link)")
     if args.fault:
@@ -187,9 +218,11 @@ def run(args: argparse.Namespace) -> int:
         if args.duration_s is not None:
             scenario = dataclasses.replace(scenario, time_limit_s=args.duration_s)
         scenario = _with_current(scenario, args.current_kn, args.current_toward_deg)
-        setup = AutopilotSetup(gains=args.gains, arith=args.arith, param_overrides=parse_param_overrides(args.param))
+        spec, seed, withhold = sensor_options(args, scenario)
+        setup = AutopilotSetup(gains=args.gains, arith=args.arith, param_overrides=parse_param_overrides(args.param),
+                               sensors=spec, sensor_seed=seed, withhold_fixes_s=withhold)
         setup.params(scenario)
-    except (ScenarioError, ParamError, GainsError) as exc:
+    except (ScenarioError, ParamError, GainsError, SensorSpecError) as exc:
         raise CommandLineError(str(exc)) from exc
     out = args.out or Path("runs") / (f"{scenario.name}-{args.link}" if args.vehicle is None
                                       else f"{scenario.name}-{scenario.vehicle}-{args.link}")
