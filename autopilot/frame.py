@@ -324,11 +324,12 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput) -> Guidan
     if cfg.los is not None:
         c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n
         c_right = cur.cn_hat_m_s * leg.right_n + cur.ce_hat_m_s * leg.right_e
-        psi_corr, los_state, los_info = los_step(cfg.los, los_state, err.d1_m, c_along, c_right, u_com, inv_u)
-        psi_crab = los_info.crab_rad
+        _, los_state, los_info = los_step(cfg.los, los_state, err.d1_m, c_along, c_right, u_com, inv_u)
+        # logged as for the paper's law: psi' = the closing course angle (bounded), the crab for that course
+        psi_corr, psi_crab = los_info.chi_rad, los_info.crab_rad
         guid_h = guid_h_state
         gh_info = _los_as_guidance_info(ar, los_info)
-        psi_com = wrap_pi(ar, leg.psi0_rad - psi_corr)
+        psi_com = wrap_pi(ar, leg.psi0_rad + psi_crab - psi_corr)
     else:
         psi_crab = _leg_crab(cfg, cur, leg, inv_u)
         psi_corr, guid_h, gh_info = guidance_step(cfg.guid_h, guid_h_state, err.d1_m)

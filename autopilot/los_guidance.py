@@ -7,7 +7,7 @@ computed for that course (not for the track), so the vehicle keeps moving along 
     chi'   = atan(x),  x = clamp((d1 + sigma * y_int) / Delta, +-tan(chi_max))     ILOS (Borhaug, Pavlov and
     y_int' = U cos^2(chi') d1 / Delta   (= U Delta d1 / ((d1 + sigma y_int)^2 + Delta^2))  Pettersen 2008;
                                                                               Caharija et al. 2016)
-    chi'   = atan(clamp(d1 / Delta, +-tan(chi_max))) + beta_hat                ALOS (Fossen 2023)
+    chi'   = atan(clamp(d1 / Delta, +-tan(chi_max))) + beta_hat, |chi'| <= chi_max   ALOS (Fossen 2023)
     beta'  = gamma cos(chi'_los) d1     (= gamma Delta d1 / sqrt(Delta^2 + d1^2)), |beta| <= beta_max
     course_com = psi0 - chi'
     crab'  = asin(-(c . r') / U),  r' = sin(chi') t + cos(chi') r   (right normal of the commanded course)
@@ -47,6 +47,7 @@ class LosParams:
     variant: int          # LOS_ILOS or LOS_ALOS
     inv_delta_per_m: Any  # 1 / look-ahead distance
     ratio_max: Any        # tan(chi_max) (<= 1)
+    chi_max_rad: Any      # the bound of the closing course (the polynomial's 1e-5 rad excess is clipped)
     sigma: Any            # ILOS: weight of y_int in the LOS argument (-)
     gamma: Any            # ALOS: adaptation gain, rad/(m*s)
     integ_max: Any        # ILOS |y_int| bound (m); ALOS |beta_hat| bound (rad)
@@ -82,7 +83,7 @@ def make_los_params(ar: Arith, variant: int, lookahead_m: float, chi_max_deg: fl
     else:
         bound = math.radians(integ_limit) if ki > 0.0 else 0.0
     return LosParams(ar=ar, variant=variant, inv_delta_per_m=ar.num(1.0 / lookahead_m),
-                     ratio_max=ar.num(min(ratio_max, 1.0)), sigma=ar.num(ki if variant == LOS_ILOS else 0.0),
+                     ratio_max=ar.num(min(ratio_max, 1.0)), chi_max_rad=ar.num(math.radians(chi_max_deg)), sigma=ar.num(ki if variant == LOS_ILOS else 0.0),
                      gamma=ar.num(ki if variant == LOS_ALOS else 0.0), integ_max=ar.num(bound), dt_s=ar.num(dt_s),
                      crab=bool(crab), atan_coeffs=ar.vec(ATAN_COEFFS))
 
@@ -114,6 +115,7 @@ def los_step(p: LosParams, s: LosState, d1_m, current_along_m_s, current_right_m
         _, cos_los = sin_cos_approx(ar, chi_los)
         integ, _ = clamp_sym(s.integ + p.gamma * cos_los * d1_m * p.dt_s, p.integ_max)
         chi = chi_los + integ
+    chi, _ = clamp_sym(chi, p.chi_max_rad)
     if p.crab:
         sin_chi, cos_chi = sin_cos_approx(ar, chi)
         across = sin_chi * current_along_m_s + cos_chi * current_right_m_s

@@ -9,7 +9,21 @@ import pytest
 import autopilot.frame as frame_mod
 from autopilot.frame import NavInputError, build_frame_config, frame_step, initial_frame_state
 from autopilot.params import ParamSet
-from autopilot.reference import REFERENCE_WAYPOINTS_NED, reference_frame_setup, reference_mission, reference_nav
+from autopilot.reference import REFERENCE_WAYPOINTS_NED, reference_mission, reference_nav
+from autopilot.reference import reference_frame_setup as _default_setup
+
+PAPER_LAW = {"GUID_LAW": 0}    # these cases test the paper's multi-mode law (the LOS law: test_los_guidance.py)
+
+
+def reference_frame_setup(arith="float", gains="paper_bian_wang"):
+    cfg = build_frame_config(reference_mission(), ParamSet.default().with_values(PAPER_LAW), gains, arith=arith)
+    return cfg, initial_frame_state(cfg), reference_nav()
+
+
+def test_the_default_reference_frame_runs_the_los_law():
+    cfg, state, nav = _default_setup()
+    _, _, info = frame_step(cfg, state, nav)
+    assert cfg.los is not None and info.psi_corr_rad == pytest.approx(math.radians(45.0), abs=1e-4)
 
 B, C, D = REFERENCE_WAYPOINTS_NED[1:]
 
@@ -43,7 +57,7 @@ def test_left_of_track_and_below_the_path_give_the_opposite_commands():
 
 
 def setup_with(**changes):
-    changes = {"WP_TURN_MODE": 0, **changes}    # these cases test the pass-through sphere / plane capture
+    changes = {"WP_TURN_MODE": 0, **PAPER_LAW, **changes}    # the pass-through sphere / plane capture
     cfg = build_frame_config(reference_mission(), ParamSet.default().with_values(changes), "paper_bian_wang")
     return cfg, initial_frame_state(cfg)
 
@@ -102,7 +116,7 @@ def test_each_law_runs_exactly_once_per_frame_even_when_a_leg_switches(monkeypat
 
 
 def test_frame_period_is_a_parameter():
-    params = ParamSet.default().with_value("FRAME_PERIOD_MS", 250)
+    params = ParamSet.default().with_values({"FRAME_PERIOD_MS": 250, **PAPER_LAW})
     cfg = build_frame_config(reference_mission(), params, "paper_bian_wang")
     assert cfg.frame_period_us == 250_000
     state = initial_frame_state(cfg)

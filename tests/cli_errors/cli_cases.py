@@ -144,7 +144,7 @@ def build_cases(f: Files) -> list[tuple[str, str, list[str], str]]:
          ["run", "--scenario", f.scenario_with_mission("m7", m[:4] + [_item(m[3], index=3)] + [_item(m[5], index=4)])],
          "length 0.000 m"),
         ("mission-hold-time", "auv-hil",
-         ["run", "--scenario", f.scenario_with_mission("m8", m[:3] + [_item(m[3], p1=5)] + m[4:])], "p1"),
+         ["run", "--scenario", f.scenario_with_mission("m8", m[:3] + [_item(m[3], p1=-5)] + m[4:])], "param1 (hold time)"),
         ("mission-latitude-out-of-range", "auv-hil",
          ["run", "--scenario", f.scenario_with_mission("m9", m[:3] + [_item(m[3], lat=95)] + m[4:])], "lat 95"),
         ("mission-wrong-header", "auv-hil",
