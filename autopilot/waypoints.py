@@ -30,7 +30,7 @@ from autopilot.arith import Arith, clamp
 from autopilot.params import WP_CAPTURE_EITHER, WP_CAPTURE_PLANE, WP_CAPTURE_SPHERE, WP_TURN_PASS_BY
 from autopilot.track_geometry import LegGeometry, TrackErrors
 
-TURN_HALF_ANGLE_MAX_RAD = math.radians(87.5)   # tan(delta/2) capped: a 175+ deg turn uses the 175 deg figure
+TURN_HALF_ANGLE_MAX_RAD = math.radians(80.0)   # tan(delta/2) capped: a 160+ deg turn uses the 160 deg figure
 DRIFT_SIN_MIN = 0.5                            # |sin(delta)| floor of the drift term (turns near 0 or 180 deg)
 
 CAPTURE_MODES = {"sphere": WP_CAPTURE_SPHERE, "plane": WP_CAPTURE_PLANE, "either": WP_CAPTURE_EITHER}

@@ -50,8 +50,8 @@ def test_pass_through_mode_has_no_wheel_over_and_uses_wp_radius():
 
 
 def test_a_turn_that_does_not_fit_on_its_leg_is_clamped_and_its_overshoot_predicted():
-    plan = plan_turns(turn_points(170.0, leg=150.0), (1.5, 1.5), (0.0,) * 3, DEFAULT)[0]
-    assert plan.wheel_over_m == pytest.approx(plan.wheel_over_max_m) and plan.wheel_over_max_m == pytest.approx(150.0)
+    plan = plan_turns(turn_points(150.0, leg=60.0), (1.5, 1.5), (0.0,) * 3, DEFAULT)[0]
+    assert plan.wheel_over_m == pytest.approx(plan.wheel_over_max_m) and plan.wheel_over_max_m == pytest.approx(60.0)
     assert plan.overshoot_est_m > 1.0
     # a 180 deg reversal onto the same line: no wheel-over helps, the arc ends a turning diameter away
     rev = plan_turns([(0.0, 0.0, 5.0), (300.0, 0.0, 5.0), (0.0, 0.1, 5.0)], (1.5, 1.5), (0.0,) * 3, DEFAULT)[0]
