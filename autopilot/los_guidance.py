@@ -83,7 +83,8 @@ def make_los_params(ar: Arith, variant: int, lookahead_m: float, chi_max_deg: fl
     else:
         bound = math.radians(integ_limit) if ki > 0.0 else 0.0
     return LosParams(ar=ar, variant=variant, inv_delta_per_m=ar.num(1.0 / lookahead_m),
-                     ratio_max=ar.num(min(ratio_max, 1.0)), chi_max_rad=ar.num(math.radians(chi_max_deg)), sigma=ar.num(ki if variant == LOS_ILOS else 0.0),
+                     ratio_max=ar.num(min(ratio_max, 1.0)), chi_max_rad=ar.num(math.radians(chi_max_deg)),
+                     sigma=ar.num(ki if variant == LOS_ILOS else 0.0),
                      gamma=ar.num(ki if variant == LOS_ALOS else 0.0), integ_max=ar.num(bound), dt_s=ar.num(dt_s),
                      crab=bool(crab), atan_coeffs=ar.vec(ATAN_COEFFS))
 

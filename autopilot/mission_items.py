@@ -33,7 +33,8 @@ def waypoint_extras(command: int, param1: float, param2: float) -> dict:
     radius = 0.0
     if command == CMD_NAV_WAYPOINT and not math.isnan(param2):
         if not (math.isfinite(param2) and 0.0 <= param2 <= MAX_ACCEPT_RADIUS_M):
-            raise MissionError(f"param2 (acceptance radius) {param2!r} m is not a value in [0, {MAX_ACCEPT_RADIUS_M:g}]")
+            raise MissionError(f"param2 (acceptance radius) {param2!r} m is not a value in "
+                               f"[0, {MAX_ACCEPT_RADIUS_M:g}]")
         radius = float(param2)
     return {"accept_radius_m": radius, "loiter_s": float(param1)}
 

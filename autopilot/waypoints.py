@@ -14,8 +14,9 @@ during the turn, T = |delta| R / (U * WP_TURN_SPD_RAT), moved onto this leg, plu
 dL/d(delta) times (crab out - crab in), the heading change the crabs add to the course change. Or
 inside the waypoint's acceptance sphere: NAV_WAYPOINT param2, or automatic = the closest approach of the turn
 arc, R (1 / cos(delta / 2) - 1) (sqrt(L^2 + R^2) - R when L_wo is clamped), plus WP_ACC_MARGIN_M, at most
-L_wo; the sphere grows by the current's forward shift of the wheel-over point, never beyond it. L_max keeps the wheel-over point after the roll-out of the previous turn onto the leg. Pass-through (0): the sphere WP_RADIUS_M (or param2) and
-the plane through B, by WP_CAPTURE, as the paper's bench flew it.
+L_wo; the sphere grows by the current's forward shift of the wheel-over point, never beyond it. L_max keeps the
+wheel-over point after the roll-out of the previous turn onto the leg. Pass-through (0): the sphere WP_RADIUS_M
+(or param2) and the plane through B, by WP_CAPTURE, as the paper's bench flew it.
 Waypoint 0 is the start of the first leg and is never "reached"; leg i ends at waypoint i + 1. At most one
 waypoint is captured per frame. Capturing the last waypoint sets `mission_complete`: the frame then holds
 the extension of the final leg at the final depth, at the cruise speed, and captures nothing more.

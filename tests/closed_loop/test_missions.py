@@ -26,7 +26,7 @@ def scenario(mission: str, current_kn: float, toward_deg: float):
         current_toward_rad=math.radians(toward_deg), time_limit_s=2500.0)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def flown(mission: str, current_kn: float, toward_deg: float):
     sc = scenario(mission, current_kn, toward_deg)
     rec = run_inproc(sc, AutopilotSetup())
