@@ -31,8 +31,8 @@ from autopilot.current_observer import (CurrentObserverParams, CurrentObserverSt
                                         make_current_observer_params)
 from autopilot.fixed_point import Q16_16
 from autopilot.gains import Gains, check_command_limits, load_gains
-from autopilot.guidance import (MODE_NAMES, GuidanceParams, GuidanceState, guidance_step, initial_guidance_state,
-                                make_guidance_params)
+from autopilot.guidance import (MODE_LOS, MODE_NAMES, GuidanceParams, GuidanceState, guidance_step,
+                                initial_guidance_state, make_guidance_params)
 from autopilot.los_guidance import LosParams, LosState, initial_los_state, los_step, make_los_params
 from autopilot.mission import Mission
 from autopilot.mission_checks import mission_findings, refusals
@@ -106,7 +106,7 @@ class FrameState:
 
 @dataclass(frozen=True)
 class FrameInfo:
-    """What a log needs from one frame (SI floats; modes as "P"/"PID")."""
+    """What a log needs from one frame (SI floats; modes as "P"/"PID", "LOS" for the LOS heading law)."""
 
     t_us: int
     frame_index: int
@@ -387,7 +387,7 @@ class _LosGuidanceInfo:
 
 
 def _los_as_guidance_info(ar: Arith, info) -> _LosGuidanceInfo:
-    return _LosGuidanceInfo(mode=0, saturated=info.saturated, d_dot_m_s=ar.zero, i_term_rad=info.integ,
+    return _LosGuidanceInfo(mode=MODE_LOS, saturated=info.saturated, d_dot_m_s=ar.zero, i_term_rad=info.integ,
                             bump_rad=ar.zero)
 
 

@@ -28,7 +28,8 @@ from autopilot.arith import Arith, clamp, clamp_sym, only_shrink
 MODE_NONE = 0
 MODE_P = 1
 MODE_PID = 2
-MODE_NAMES = {MODE_NONE: "-", MODE_P: "P", MODE_PID: "PID"}
+MODE_LOS = 3   # the heading plane runs the LOS law instead (los_guidance.py); a name for the logs
+MODE_NAMES = {MODE_NONE: "-", MODE_P: "P", MODE_PID: "PID", MODE_LOS: "LOS"}
 
 # Largest integral(d dt) kept (m*s); keeps integ_max inside Q16.16 when Ki is tiny.
 INTEG_CAP_M_S = 16000.0

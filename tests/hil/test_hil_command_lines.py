@@ -95,7 +95,7 @@ def test_truth_and_frame_logs_read_back_what_was_written(tmp_path):
     for name, column in record.truth.as_dict().items():
         assert truth.column(name) == pytest.approx(column, rel=1e-6, abs=1e-9), name
     assert frames.as_dict() == record.frames.as_dict()
-    assert isinstance(frames.column("leg_index")[0], int) and frames.column("guid_h_mode")[0] in ("P", "PID")
+    assert isinstance(frames.column("leg_index")[0], int) and frames.column("guid_h_mode")[0] in ("P", "PID", "LOS")
     assert all(math.isfinite(v) for v in frames.column("compute_us"))
 
 
