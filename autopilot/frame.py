@@ -31,8 +31,8 @@ from autopilot.current_observer import (CurrentObserverParams, CurrentObserverSt
                                         make_current_observer_params)
 from autopilot.fixed_point import Q16_16
 from autopilot.gains import Gains, check_command_limits, load_gains
-from autopilot.guidance import (MODE_NAMES, GuidanceParams, GuidanceState, guidance_step, initial_guidance_state,
-                                make_guidance_params)
+from autopilot.guidance import (MODE_LOS, MODE_NAMES, GuidanceParams, GuidanceState, guidance_step,
+                                initial_guidance_state, make_guidance_params)
 from autopilot.los_guidance import LosParams, LosState, initial_los_state, los_step, make_los_params
 from autopilot.mission import Mission
 from autopilot.mission_checks import mission_findings, refusals
@@ -106,7 +106,7 @@ class FrameState:
 
 @dataclass(frozen=True)
 class FrameInfo:
-    """What a log needs from one frame (SI floats; modes as "P"/"PID")."""
+    """What a log needs from one frame (SI floats; modes as "P"/"PID", "LOS" for the LOS heading law)."""
 
     t_us: int
     frame_index: int
@@ -333,11 +333,12 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
     if cfg.los is not None:
         c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n
         c_right = cur.cn_hat_m_s * leg.right_n + cur.ce_hat_m_s * leg.right_e
-        psi_corr, los_state, los_info = los_step(cfg.los, los_state, err.d1_m, c_along, c_right, u_com, inv_u)
-        psi_crab = los_info.crab_rad
+        _, los_state, los_info = los_step(cfg.los, los_state, err.d1_m, c_along, c_right, u_com, inv_u)
+        # logged as for the paper's law: psi' = the closing course angle (bounded), the crab for that course
+        psi_corr, psi_crab = los_info.chi_rad, los_info.crab_rad
         guid_h = guid_h_state
         gh_info = _los_as_guidance_info(ar, los_info)
-        psi_com = wrap_pi(ar, leg.psi0_rad - psi_corr)
+        psi_com = wrap_pi(ar, leg.psi0_rad + psi_crab - psi_corr)
     else:
         psi_crab = _leg_crab(cfg, cur, leg, inv_u)
         psi_corr, guid_h, gh_info = guidance_step(cfg.guid_h, guid_h_state, err.d1_m)
@@ -394,7 +395,7 @@ class _LosGuidanceInfo:
 
 
 def _los_as_guidance_info(ar: Arith, info) -> _LosGuidanceInfo:
-    return _LosGuidanceInfo(mode=0, saturated=info.saturated, d_dot_m_s=ar.zero, i_term_rad=info.integ,
+    return _LosGuidanceInfo(mode=MODE_LOS, saturated=info.saturated, d_dot_m_s=ar.zero, i_term_rad=info.integ,
                             bump_rad=ar.zero)
 
 
