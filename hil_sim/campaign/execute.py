@@ -16,11 +16,11 @@ TRACK_EVERY_STEPS = 100           # tracks kept for the plots: one point per sim
 
 
 def _setup(case: Case):
-    from hil_sim.campaign.sensor_presets import sensor_noise
+    from hil_sim.campaign.sensor_presets import sensor_suite
     from hil_sim.run_inproc import AutopilotSetup
 
     return AutopilotSetup(gains=case.gains, arith=case.arith, param_overrides=case.params,
-                          noise=sensor_noise(case.sensors, case.seed))
+                          sensors=sensor_suite(case.sensors), sensor_seed=case.seed)
 
 
 def _vehicle(case: Case):

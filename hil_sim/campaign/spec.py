@@ -11,7 +11,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from hil_sim.campaign.sensor_presets import UnknownSensorPreset, sensor_noise
+from hil_sim.campaign.sensor_presets import UnknownSensorPreset, sensor_suite
 
 LINKS = ("inproc", "udp")
 ARITHS = ("float", "fixed")
@@ -218,7 +218,7 @@ def load_spec(path: str | Path) -> CampaignSpec:
     sensors = ck.strings(factors, "sensors", w) or ("ideal",)
     for preset in sensors:
         try:
-            sensor_noise(preset, 0)
+            sensor_suite(preset)
         except UnknownSensorPreset as exc:
             raise ck.fail("factors.sensors", str(exc)) from None
     return CampaignSpec(
