@@ -99,7 +99,8 @@ def available_gains() -> list[str]:
 def load_gains(name_or_path) -> Gains:
     """Load and validate a gains file by name (autopilot/gains/NAME.toml) or by path."""
     text_arg = str(name_or_path)
-    looks_like_path = isinstance(name_or_path, Path) or "/" in text_arg or "\\" in text_arg or text_arg.endswith(".toml")
+    looks_like_path = (isinstance(name_or_path, Path) or "/" in text_arg or "\\" in text_arg
+                       or text_arg.endswith(".toml"))
     path = Path(text_arg) if looks_like_path else GAINS_DIR / f"{text_arg}.toml"
     if not path.is_file() and not looks_like_path:
         designs = sorted(GAINS_DIR.glob(f"{text_arg}_u*.toml"))   # a vehicle's name: its one shipped design

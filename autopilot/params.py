@@ -13,7 +13,8 @@ directions). With GUID_CUR_FF = 1 the crab angle comes from the current observer
 has to hold the crab in P mode, and the integral is only a trim for what the estimate misses (limited to
 2 deg: a larger or faster integral winds up in the overshoot after a sharp turn and costs settled RMS).
 The paper's law alone (GUID_CUR_FF = 0) needs the integral to hold the whole crab: set GUID_H_KI 0.005
-and GUID_H_IMAX_DEG 40 with it (docs/guidance.md); Kp * D_max = 0.6 rad still exceeds the 0.504 rad crab. The 50 m acceptance sphere starts the
+and GUID_H_IMAX_DEG 40 with it (docs/guidance.md); Kp * D_max = 0.6 rad still exceeds the 0.504 rad crab.
+The 50 m acceptance sphere starts the
 turn early enough for the 33.5 m tactical diameter plus the drift of a 0.77 m/s current during a 129 deg
 turn; a mission needs legs longer than the sphere (see WP_RADIUS_M in docs/guidance.md). That sphere is the
 pass-through capture (WP_TURN_MODE 0). The defaults now fly LOS about the observed crab (GUID_LAW 1) with

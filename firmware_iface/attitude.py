@@ -37,7 +37,8 @@ def euler_from_quaternion(w: float, x: float, y: float, z: float) -> tuple[float
     return roll, pitch, heading
 
 
-def gravity_specific_force_body(roll_rad: float, pitch_rad: float, g_m_s2: float = 9.80665) -> tuple[float, float, float]:
+def gravity_specific_force_body(roll_rad: float, pitch_rad: float,
+                                g_m_s2: float = 9.80665) -> tuple[float, float, float]:
     """What a resting accelerometer reads in body FRD (m/s^2): the reaction to gravity only.
     NaN components for non-finite angles."""
     if not (math.isfinite(roll_rad) and math.isfinite(pitch_rad)):

@@ -181,7 +181,8 @@ def waypoint_from_item(item: WireItem, home: GeoOrigin) -> tuple[object | None, 
 
 def mission_from_points(points: list, first_seq: int = 1) -> tuple[Mission | None, ItemFault | None]:
     """The validated Mission for the waypoints of items first_seq.. (1 after an uploaded home, else 0), with
-    the DO_CHANGE_SPEED items among them, or the fault (zero-length or too steep legs, too few waypoints) as MAV_MISSION_INVALID, its text in item
+    the DO_CHANGE_SPEED items among them, or the fault (zero-length or too steep legs, too few waypoints) as
+    MAV_MISSION_INVALID, its text in item
     numbers (exact when no DO_CHANGE_SPEED precedes the waypoint named)."""
     waypoints, pending = [], None
     for p in points:

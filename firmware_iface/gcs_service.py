@@ -56,6 +56,8 @@ from firmware_iface.gcs_telemetry import (RATE_TABLE, RateScheduler, attitude_me
 from firmware_iface.hil_commands import AutopilotMode
 
 NOTE_LOG_SIZE = 32
+_DEFAULT_MISSION_CONFIG = MissionConfig()    # GcsService's defaults (frozen: one shared instance each)
+_DEFAULT_PARAM_CONFIG = ParamConfig()
 
 
 def _as_origin(home) -> GeoOrigin:
@@ -70,7 +72,8 @@ class GcsService:
 
     def __init__(self, endpoint: MavEndpoint, params: ParamSet, mission: Mission | None, home, *,
                  armed: bool = True, mission_started: bool = True, mode: AutopilotMode = AutopilotMode.STANDBY,
-                 mission_config: MissionConfig = MissionConfig(), param_config: ParamConfig = ParamConfig(),
+                 mission_config: MissionConfig = _DEFAULT_MISSION_CONFIG,
+                 param_config: ParamConfig = _DEFAULT_PARAM_CONFIG,
                  rates=RATE_TABLE, arm_check: Callable[[], str | None] | None = None,
                  accept: Callable[[object], str | None] | None = None) -> None:
         self.endpoint = endpoint

@@ -51,8 +51,10 @@ from firmware_iface.hil_state import (
 
 __all__ = [
     "CONTROL_TOLERANCE", "LOCKSTEP_FLAG", "MAV_MODE_FLAG_ARMED", "MAV_MODE_FLAG_HIL", "MAVLINK_VERSION_FIELD",
-    "MISSION_COMPLETE_FLAG", "SIMULATOR_CUSTOM_MODE_LOCKSTEP", "ActuatorDecoder", "ActuatorSample", "AutopilotMode", "PeerHeartbeat",
-    "actuator_controls_from_command", "autopilot_heartbeat", "autopilot_mode_of", "custom_mode_of", "decode_actuator_controls", "decode_heartbeat",
+    "MISSION_COMPLETE_FLAG", "SIMULATOR_CUSTOM_MODE_LOCKSTEP", "ActuatorDecoder", "ActuatorSample", "AutopilotMode",
+    "PeerHeartbeat",
+    "actuator_controls_from_command", "autopilot_heartbeat", "autopilot_mode_of", "custom_mode_of",
+    "decode_actuator_controls", "decode_heartbeat",
     "simulator_heartbeat", "MAX_TIME_USEC", "DecodeCounters", "Decoded", "DEFAULT_STATE_LIMITS",
     "ODOMETRY_QUALITY_FAILED", "ODOMETRY_QUALITY_GOOD", "UNKNOWN_COVARIANCE", "GlobalState", "StateDecoder",
     "StateLimits", "StateSample", "decode_hil_state_quaternion", "decode_odometry",

@@ -196,4 +196,5 @@ def sensor_streams(*, ahrs_hz: float, dvl_hz: float, depth_hz: float, fix_hz: fl
             ("ODOMETRY (boundary)", boundary_message(123_456_780_000, 7), frame_hz)]
     if bottom_track:
         rows.append(("ODOMETRY (DVL bottom track)", dvl[0], dvl_hz))
-    return tuple(Stream(name, SIM_TO_AUTOPILOT, frame_bytes(msg, signed=signed), float(rate)) for name, msg, rate in rows)
+    return tuple(Stream(name, SIM_TO_AUTOPILOT, frame_bytes(msg, signed=signed), float(rate))
+                 for name, msg, rate in rows)

@@ -129,7 +129,8 @@ def summary_table(metrics: dict) -> str:
     if nav is not None and metrics.get("sensors", "ideal") != "ideal":
         lines.append(f"sensors {metrics['sensors']} (seed {metrics['sensor_seed']})  nav error horizontal rms/max "
                      f"{_f(nav['horizontal_error_m']['rms'])}/{_f(nav['horizontal_error_m']['max'])} m  depth "
-                     f"{_f(nav['depth_error_m']['rms'], '{:.3f}')} m  heading {_f(nav['heading_error_deg']['rms'])} deg")
+                     f"{_f(nav['depth_error_m']['rms'], '{:.3f}')} m  "
+                     f"heading {_f(nav['heading_error_deg']['rms'])} deg")
         withheld = nav.get("fixes_withheld")
         if withheld is not None:
             lines.append(f"fixes withheld {withheld['duration_s']:.0f} s from {withheld['start_s']:.0f} s: "
@@ -139,7 +140,8 @@ def summary_table(metrics: dict) -> str:
         lines.append(f"  {leg['name']:<4} rudder/stern reversals/min {leg['rudder_reversals_per_min']:.1f}/"
                      f"{leg['stern_reversals_per_min']:.1f}  saturated {100 * (leg['saturated_fraction'] or 0):.0f} %")
     lines.append(f"frames {metrics['frames']}  overruns {metrics['overruns']}  frame compute p50/max "
-                 f"{_f(metrics['frame_compute_us']['p50'], '{:.0f}')}/{_f(metrics['frame_compute_us']['max'], '{:.0f}')} µs"
+                 f"{_f(metrics['frame_compute_us']['p50'], '{:.0f}')}/"
+                 f"{_f(metrics['frame_compute_us']['max'], '{:.0f}')} µs"
                  f"  rudder reversals/min {_f(metrics.get('rudder_reversals_per_min'), '{:.1f}')}"
                  f"  stern reversals/min {_f(metrics.get('stern_reversals_per_min'), '{:.1f}')}")
     return "\n".join(lines)

@@ -51,6 +51,7 @@ AUTOPILOT_EXIT_GRACE_S = 3.0
 # truth.csv: tens of thousands of rows, seconds on a loaded machine; a SIGTERM then would lose the run).
 SIM_EXIT_GRACE_S = 20.0
 POLL_S = 0.01
+_DEFAULT_SETUP = AutopilotSetup()    # run_two_process's default (one shared frozen instance)
 RESULT_FILES = ("truth.csv", "frames.csv", "sim_stats.json", "autopilot_stats.json", "hil_sim.tlog",
                 "hil_processes.json", "hil_run.json", "autopilot_ready.json", "gcs.tlog", "autopilot_hil.tlog")
 
@@ -102,7 +103,8 @@ def _scenario_args(scenario: Scenario, scenario_ref: str) -> list[str]:
                                current_toward_rad=scenario.current_toward_rad, vehicle=scenario.vehicle)
     if same != scenario:
         raise ValueError(f"scenario {scenario.name!r} differs from what {scenario_ref!r} loads in more than its "
-                         "time limit, current and vehicle: pass scenario_ref, the name or .toml path the simulator should load")
+                         "time limit, current and vehicle: pass scenario_ref, "
+                         "the name or .toml path the simulator should load")
     return args
 
 
@@ -115,7 +117,7 @@ def _clear_results(out_dir: Path) -> None:
             pass
 
 
-def run_two_process(scenario: Scenario, setup: AutopilotSetup = AutopilotSetup(), link: str = "udp",
+def run_two_process(scenario: Scenario, setup: AutopilotSetup = _DEFAULT_SETUP, link: str = "udp",
                     out_dir: Path | None = None, realtime: bool = False, *, duration_s: float | None = None,
                     scenario_ref: str | None = None, sim_args: tuple[str, ...] = (),
                     autopilot_args: tuple[str, ...] = (), run_timeout_s: float | None = None,
@@ -333,7 +335,8 @@ def link_stats(sim: dict, ap: dict, realtime: bool, cable_counters: dict | None 
     faults = {side: stats["link_faults"] for side, stats in (("sim", sim), ("autopilot", ap)) if "link_faults" in stats}
     if faults:
         out["faults_injected"] = faults
-    signing = {side: stats["hil_signing"] for side, stats in (("sim", sim), ("autopilot", ap)) if "hil_signing" in stats}
+    signing = {side: stats["hil_signing"] for side, stats in (("sim", sim), ("autopilot", ap))
+               if "hil_signing" in stats}
     if signing:
         out["signing"] = signing
     return out

@@ -3,7 +3,8 @@
 TOML read with tomllib; every key is required and checked, unknown keys are refused (a typo must not fall
 back to a default). Optional keys, with their defaults: `seabed_depth_m` (100 m: the seabed the DVL's bottom
 track needs within its range) and a `[sensors]` table (`preset = "survey"` or `file = "PATH.toml"`, one of
-them, and `seed`, default 1; without the table the run is `ideal`, the navigation solution of today). Degrees and knots are converted to SI here, at the edge.
+them, and `seed`, default 1; without the table the run is `ideal`, the navigation solution of today).
+Degrees and knots are converted to SI here, at the edge.
 """
 from __future__ import annotations
 

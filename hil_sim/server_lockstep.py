@@ -1,7 +1,8 @@
 """The simulator's lockstep loop: the handshake of docs/hil-interface.md §10.2.
 
 At each frame boundary t_k = k * 500 ms the state sample stamped t_k is sent (sensor mode: every sensor
-message of the window (t_{k-1}, t_k], then the boundary marker stamped t_k; a re-send repeats the marker only), and the plant does not
+message of the window (t_{k-1}, t_k], then the boundary marker stamped t_k; a re-send repeats the marker only),
+and the plant does not
 step past t_k until a valid HIL_ACTUATOR_CONTROLS with time_usec == t_k has arrived. Silence for
 LOCKSTEP_RESEND (wall clock) re-sends the same sample (same stamp, same values: the sensor noise is drawn
 once per boundary); answers with another stamp are late answers to earlier samples (counted, ignored);

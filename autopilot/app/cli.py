@@ -1,7 +1,8 @@
 """`auv-autopilot`: the firmware process of the HIL bench (docs/hil-interface.md, docs/hil-bench.md).
 
     auv-autopilot --link udpin:127.0.0.1:14560 [--mission hil_sim/scenarios/paper.waypoints] [--home LAT,LON[,ALT]]
-                  [--store DIR|none] [--arm-at-start] [--lockstep | --realtime] [--gains NAME] [--arith float|fixed] [--param NAME=VALUE ...]
+                  [--store DIR|none] [--arm-at-start] [--lockstep | --realtime] [--gains NAME] [--arith float|fixed]
+                  [--param NAME=VALUE ...]
                   [--params FILE] [--params-out FILE] [--gcs URL|none]
                   [--out DIR] [--duration-s S] [--exit-on-complete]
                   [--fault SPEC] [--signing-key FILE] [--gcs-signing-key FILE] [--gcs-sysids LIST]

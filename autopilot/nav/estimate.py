@@ -1,7 +1,8 @@
 """The filter's output at a frame's time: the NavInput that guidance and control use, and the estimate
 with its uncertainty for the logs and the ground station.
 
-NavInput: the smoothed position (state + output offset, autopilot.nav.filter) extrapolated to t_us on the velocity over the ground (water track + the current state),
+NavInput: the smoothed position (state + output offset, autopilot.nav.filter) extrapolated to t_us
+on the velocity over the ground (water track + the current state),
 depth extrapolated on the down velocity, attitude, filtered body rates and the filtered water-relative
 velocity (what the sliding-mode laws are designed on). Multiply and add only; the floats of NavEstimate
 are made here, at the firmware's edge of the filter.

@@ -28,14 +28,16 @@ and counted as late.
 
 Smooth output: a correction of the horizontal position or of the current (a fix, bottom track) moves the
 state at once but the position and velocity handed to guidance only over NAV_OUT_TAU_S: the output is
-state + offset, the offset takes minus each correction and decays by dt / tau per DVL prediction (the output predictor of PX4's EKF2 works
+state + offset, the offset takes minus each correction and decays by dt / tau per DVL prediction
+(the output predictor of PX4's EKF2 works
 the same way). Guidance differentiates the cross-track error, so a 0.3 m fix jump would otherwise read as a
 0.6 m/s cross-track rate for one frame.
 
 Gates: the normalised innovation squared (chi-square) against NAV_GATE_FIX (2 degrees of freedom) for fixes
 and bottom track, NAV_GATE_1D (1 degree of freedom) for depth; a rejected sample is counted and changes
 nothing, except that after NAV_REJ_RESET rejections in a row the estimate is taken to be what left, and the
-next sample restarts it (depth: the measured depth; position: the fix, with the fix's variance). Per sample only multiply, add and compare; sin/cos by the polynomials of arith.py.
+next sample restarts it (depth: the measured depth; position: the fix, with the fix's variance).
+Per sample only multiply, add and compare; sin/cos by the polynomials of arith.py.
 """
 from __future__ import annotations
 

@@ -46,7 +46,8 @@ class FrameLog:
         self._rows.append((
             t * 1e-6, info.frame_index, info.leg_index, info.d1_m, info.d2_m, info.along_m,
             info.psi0_rad, info.theta0_rad, info.psi_corr_rad, info.theta_corr_rad, info.psi_com_rad,
-            info.theta_com_rad, info.psi_crab_rad, info.current_n_m_s, info.current_e_m_s, info.sigma_heading, info.sigma_pitch, info.guid_h_mode, info.guid_v_mode,
+            info.theta_com_rad, info.psi_crab_rad, info.current_n_m_s, info.current_e_m_s,
+            info.sigma_heading, info.sigma_pitch, info.guid_h_mode, info.guid_v_mode,
             cmd.rudder_rad, cmd.stern_plane_rad, cmd.propeller_rpm, info.reached_index, compute_us,
             *((nav.north_m, nav.east_m, nav.depth_m, nav.heading_rad) if nav is not None else (_NAN,) * 4),
             *((estimate.pos_var_m2 ** 0.5, estimate.flags) if estimate is not None else (0.0, 0)),

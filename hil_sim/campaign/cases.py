@@ -69,7 +69,8 @@ class Case:
         """The scenario this case flies, from the base scenario it names."""
         name = base.name if self.mission == "scenario" else f"{base.name}:{Path(self.mission).stem}"
         return dataclasses.replace(
-            base, name=name, vehicle=self.vehicle, mission_path=Path(self.mission_path), speed_command_m_s=self.cruise_m_s,
+            base, name=name, vehicle=self.vehicle, mission_path=Path(self.mission_path),
+            speed_command_m_s=self.cruise_m_s,
             time_limit_s=self.time_limit_s, start_north_m=self.start_north_m, start_east_m=self.start_east_m,
             start_depth_m=self.start_depth_m, start_heading_rad=math.radians(self.start_heading_deg),
             start_u_m_s=self.start_u_m_s, current_speed_m_s=self.current_kn * KNOT_M_S,

@@ -58,7 +58,8 @@ def write_vehicle_file(vehicle: Vehicle, out_path: Path) -> Path:
             continue
         match = _COEFF_LINE.match(line) if in_coefficients else None
         if match and match.group(2) in vehicle.coeff:
-            lines[i] = f"{match.group(1)}{match.group(2)}{match.group(3)}{vehicle.coeff[match.group(2)]!r}{match.group(5)}"
+            lines[i] = (f"{match.group(1)}{match.group(2)}{match.group(3)}"
+                        f"{vehicle.coeff[match.group(2)]!r}{match.group(5)}")
     out_path.write_text("\n".join(lines) + "\n")
     loaded = load_vehicle(out_path)
     if dict(loaded.coeff) != dict(vehicle.coeff):

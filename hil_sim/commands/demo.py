@@ -83,7 +83,8 @@ def side_by_side(metrics: dict[str, dict]) -> str:
         add(f"{name} settled x-track RMS", lambda m, j=j: _cell(m["legs"][j]["settled_xtrack_rms_m"], "{:.2f} m"))
         add(f"{name} settled vertical RMS", lambda m, j=j: _cell(m["legs"][j]["settled_vtrack_rms_m"], "{:.2f} m"))
         add(f"{name} crab (mean)", lambda m, j=j: _cell(m["legs"][j]["mean_heading_correction_deg"], "{:+.1f} deg"))
-    add("rudder / stern reversals", lambda m: f"{m['rudder_reversals_per_min']:.1f} / {m['stern_reversals_per_min']:.1f} /min")
+    add("rudder / stern reversals",
+        lambda m: f"{m['rudder_reversals_per_min']:.1f} / {m['stern_reversals_per_min']:.1f} /min")
     add("frames / overruns", lambda m: f"{m['frames']} / {m['overruns']}")
     add("frame compute p50/max", lambda m: f"{_cell(m['frame_compute_us']['p50'], '{:.0f}')}/"
                                            f"{_cell(m['frame_compute_us']['max'], '{:.0f}')} us")

@@ -111,7 +111,8 @@ def run(args: argparse.Namespace) -> int:
         "u0_m_s": args.u0,
         "amplitudes": None if result.amplitudes is None else vars(result.amplitudes),
         "sensor_noise_1sigma": DEFAULT_NOISE, "boundary_layer_noise_multiple": NOISE_MULTIPLE,
-        "steering": {"states": result.steering.states, "A": _as_list(result.steering.a), "b": _as_list(result.steering.b)},
+        "steering": {"states": result.steering.states, "A": _as_list(result.steering.a),
+                     "b": _as_list(result.steering.b)},
         "diving": {"states": result.diving.states, "A": _as_list(result.diving.a), "b": _as_list(result.diving.b)},
         "heading": {"poles": result.heading.poles, "h": _as_list(result.heading.h), "k": _as_list(result.heading.k),
                     "hb_inv": result.heading.hb_inv, "eta": result.heading.eta,
@@ -148,7 +149,8 @@ def run(args: argparse.Namespace) -> int:
                 print(f"  {name:7s} {label}: UNSTABLE (spectral radius {m['spectral_radius']})")
                 continue
             print(f"  {name:7s} {label}: gain margin x{m['gain_margin_low']} .. x{m['gain_margin_high']}  "
-                  f"phase margin {m['phase_margin_deg']} deg  tolerates +-{100 * r[f'model_error_tolerance_delay{delay}']:.0f} % "
+                  f"phase margin {m['phase_margin_deg']} deg  "
+                  f"tolerates +-{100 * r[f'model_error_tolerance_delay{delay}']:.0f} % "
                   f"on {', '.join(_derivatives(name))}")
     print("numerical linearisation of the full plant vs the analytic model (max |difference|):")
     for key, value in mismatch.items():

@@ -55,7 +55,8 @@ def sweep(args) -> int:
         print(json.dumps(rows, indent=2))
     else:
         for r in rows:
-            print(f"{r['case']:45s} all reached {r['all_reached']!s:5s}  worst settled RMS {r['worst_settled_rms_m']:.3f} m  "
+            print(f"{r['case']:45s} all reached {r['all_reached']!s:5s}  "
+                  f"worst settled RMS {r['worst_settled_rms_m']:.3f} m  "
                   f"reversals/min rudder {r['rudder_reversals_per_min']:.1f} stern {r['stern_reversals_per_min']:.1f}")
         print(f"{sum(r['all_reached'] for r in rows)}/{len(rows)} captured every waypoint; worst settled RMS "
               f"{max(r['worst_settled_rms_m'] for r in rows):.3f} m")
@@ -77,7 +78,8 @@ def pitch_step(vehicle, speed_m_s: float, stern_rad: float, duration_s: float = 
         if abs(q) > abs(peak_q):
             peak_q = q
     s = plant.snapshot()
-    return {"stern_deg": math.degrees(stern_rad), "duration_s": duration_s, "peak_pitch_rate_deg_s": math.degrees(peak_q),
+    return {"stern_deg": math.degrees(stern_rad), "duration_s": duration_s,
+            "peak_pitch_rate_deg_s": math.degrees(peak_q),
             "pitch_deg": math.degrees(s.pitch_rad), "depth_change_m": s.depth_m, "roll_deg": math.degrees(s.roll_rad)}
 
 
@@ -135,14 +137,16 @@ def run(args: argparse.Namespace) -> int:
     lim = result["limits"]
     print(f"{result['vehicle']} ({result['file']}): valid. {result['length_m']:g} m, {result['mass_kg']:.2f} kg, "
           f"net buoyancy {result['net_buoyancy_n']:+.1f} N; rudder +-{lim['rudder_deg']:g} deg, stern +-"
-          f"{lim['stern_deg']:g} deg, {lim['rpm']:g} rpm (top speed {result['top_speed_m_s']:.2f} m/s), lag {lim['actuator_tau_s']:g} s")
+          f"{lim['stern_deg']:g} deg, {lim['rpm']:g} rpm (top speed {result['top_speed_m_s']:.2f} m/s), "
+          f"lag {lim['actuator_tau_s']:g} s")
     st = result["steady"]
     print(f"steady speed: {st['rpm']:.0f} rpm for {st['speed_m_s']:g} m/s; open loop after 120 s "
           f"{st['after_120_s_m_s']:.3f} m/s")
     for t in result["turns"]:
         td = t["tactical_diameter_m"]
         print(f"turn, rudder {t['rudder_deg']:g} deg: tactical diameter {'-' if td is None else f'{td:.1f}'} m, steady "
-              f"{t['steady_turn_rate_deg_s']:.2f} deg/s at {t['steady_speed_m_s']:.2f} m/s, roll {t['steady_roll_deg']:.1f} deg, "
+              f"{t['steady_turn_rate_deg_s']:.2f} deg/s at {t['steady_speed_m_s']:.2f} m/s, "
+              f"roll {t['steady_roll_deg']:.1f} deg, "
               f"depth change {t['depth_change_m']:.1f} m (vertical plane open loop)")
     ps = result["pitch_step"]
     print(f"pitch response, stern {ps['stern_deg']:g} deg step: peak rate {ps['peak_pitch_rate_deg_s']:.2f} deg/s, "

@@ -48,7 +48,8 @@ class LoopMargins:
                 "gain_margin_low": num(self.gain_margin_low), "gain_margin_low_db": db(self.gain_margin_low),
                 "gain_margin_high": num(self.gain_margin_high),
                 "gain_margin_high_db": db(self.gain_margin_high),
-                "phase_margin_deg": None if not math.isfinite(self.phase_margin_deg) else round(self.phase_margin_deg, 2),
+                "phase_margin_deg": (None if not math.isfinite(self.phase_margin_deg)
+                                     else round(self.phase_margin_deg, 2)),
                 "crossover_rad_s": None if self.crossover_rad_s is None else round(self.crossover_rad_s, 4)}
 
 
@@ -68,7 +69,8 @@ def expm(m: np.ndarray) -> np.ndarray:
 
 
 def sampled_plant(a: np.ndarray, b: np.ndarray, frame_s: float, actuator_tau_s: float, delay_frames: int):
-    """(Phi, Gamma, n_plant): the held, lagged, optionally delayed plant over one frame; state [x, delta_act, (u_prev)]."""
+    """(Phi, Gamma, n_plant): the held, lagged, optionally delayed plant over one frame;
+    state [x, delta_act, (u_prev)]."""
     n = a.shape[0]
     ac = np.zeros((n + 1, n + 1))
     ac[:n, :n] = a
@@ -200,7 +202,8 @@ def _stable_under_error(vehicle, u0, model_fn, names, k_vec, frame_s, tau_s, del
 def model_error_tolerance(vehicle, u0_m_s: float, plane: str, design, frame_s: float, delay_frames: int,
                           amplitudes=None, limit: float = 0.9) -> float:
     """Largest e (<= limit) with the sampled loop stable at every corner of the +-e box of the plane's derivatives."""
-    model_fn, names = (steering_model, STEERING_DERIVATIVES) if plane == "heading" else (diving_model, DIVING_DERIVATIVES)
+    model_fn, names = ((steering_model, STEERING_DERIVATIVES) if plane == "heading"
+                       else (diving_model, DIVING_DERIVATIVES))
     k_vec = linear_gain(design)
     args = (vehicle, u0_m_s, model_fn, names, k_vec, frame_s, vehicle.actuator_tau_s, delay_frames, amplitudes)
     if not _stable_under_error(*args, 0.0):

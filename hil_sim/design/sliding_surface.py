@@ -71,4 +71,5 @@ def design_sliding_mode(model, poles, eta: float, frame_period_s: float, discret
     hb = float(h @ model.b)
     if hb == 0.0:
         raise ValueError("h^T b is zero: the surface is not reachable from this input")
-    return SlidingModeDesign(poles, k, h, 1.0 / hb, eta, boundary_layer_for_sampling(eta, frame_period_s, discrete_pole))
+    return SlidingModeDesign(poles, k, h, 1.0 / hb, eta,
+                             boundary_layer_for_sampling(eta, frame_period_s, discrete_pole))

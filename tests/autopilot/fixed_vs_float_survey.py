@@ -51,7 +51,8 @@ def main(per_cell: int = 300) -> None:
                     rows["d1_m"].append((abs(qi.d1_m - fi.d1_m), b.d1))
                     rows["d2_m"].append((abs(qi.d2_m - fi.d2_m), b.d2))
     print(f"frames {trials}, skipped near a discontinuity {skipped}")
-    print(f"{'quantity':11s} {'n':>5s} {'worst err':>10s} {'worst bound':>12s} {'median bound':>13s} {'err/bound':>10s}")
+    print(f"{'quantity':11s} {'n':>5s} {'worst err':>10s} {'worst bound':>12s} {'median bound':>13s} "
+          f"{'err/bound':>10s}")
     for name, r in rows.items():
         bounds = sorted(x[1] for x in r)
         print(f"{name:11s} {len(r):5d} {max(x[0] for x in r):10.3g} {bounds[-1]:12.3g} {bounds[len(r) // 2]:13.3g} "

@@ -69,7 +69,7 @@ def test_theta_limit_is_its_own_parameter():
 def test_pid_integrates_a_constant_error():
     n = 20
     out = run(params(), [2.0] * n)
-    for k, (corr, info, _) in enumerate(out, start=1):
+    for k, (corr, _info, _) in enumerate(out, start=1):
         assert corr == pytest.approx(KP * 2.0 + KI * 2.0 * DT * k)  # d_dot = 0 for a constant error
 
 

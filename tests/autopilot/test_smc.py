@@ -79,7 +79,8 @@ def test_heading_law_is_the_papers_equations_9_and_10(psi, com, v, r):
         assert delta == pytest.approx(expected, abs=tol)
 
 
-@pytest.mark.parametrize("ti, err, w, q", [(0.1, 0.02, 0.01, 0.001), (-0.3, -0.01, -0.02, 0.002), (0.0, 0.0, 0.0, -0.001)])
+@pytest.mark.parametrize("ti, err, w, q", [(0.1, 0.02, 0.01, 0.001), (-0.3, -0.01, -0.02, 0.002),
+                                          (0.0, 0.0, 0.0, -0.001)])
 def test_pitch_law_is_the_papers_equations_14_and_15(ti, err, w, q):
     sigma = 0.0898 * ti + 0.557 * err - 0.0145 * w + q
     expected = 1.09 * err + 1.51 * w - 32.37 * q + 46.4 * 0.15 * max(-1.0, min(1.0, sigma / 0.1))

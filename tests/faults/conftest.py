@@ -43,7 +43,8 @@ def pytest_terminal_summary(terminalreporter):
     write("")
     write("faults injected and inputs refused in this run:")
     write(f"  packets through FaultyLinks {packets}: " + ", ".join(f"{k} {v}" for k, v in link_faults.items()))
-    write("  bytes through ByteStreamFaults " + ", ".join(f"{k.removeprefix('bytes_')} {v}" for k, v in byte_faults.items()))
+    write("  bytes through ByteStreamFaults "
+          + ", ".join(f"{k.removeprefix('bytes_')} {v}" for k, v in byte_faults.items()))
     write("  frames refused by signing: " + (", ".join(f"{k} {v}" for k, v in sorted(refused_signing.items())) or "0"))
     write(f"  frames refused by the sysid allow-list: {refused_sysid}")
     write(f"  state samples refused by StateDecoder: {refused_state}")

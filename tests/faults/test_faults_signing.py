@@ -40,7 +40,8 @@ def wall_clock(start_ns=NOW_UNIX_NS):
 
 
 # --- key files -------------------------------------------------------------------------------------
-@pytest.mark.parametrize("content", [KEY_HEX, KEY_HEX + "\n", KEY_HEX.upper(), " ".join(KEY_HEX[i:i + 8] for i in range(0, 64, 8)),
+@pytest.mark.parametrize("content", [KEY_HEX, KEY_HEX + "\n", KEY_HEX.upper(),
+                                     " ".join(KEY_HEX[i:i + 8] for i in range(0, 64, 8)),
                                      bytes.fromhex(KEY_HEX)])
 def test_a_key_file_holds_32_bytes_as_hex_text_or_raw(tmp_path, content):
     assert load_key_file(key_file(tmp_path, content)).secret_bytes() == bytes.fromhex(KEY_HEX)
@@ -148,7 +149,8 @@ def test_without_a_key_the_endpoint_is_untouched_and_sends_unsigned_frames():
     assert attach_signing(endpoint, None) is None and attach_signing(endpoint, "") is None
     assert endpoint.frame_filter is None and not endpoint.tx_mav.signing.sign_outgoing
     after = endpoint.encode(heartbeat())
-    assert not parse_header(after).signed and len(after) == len(before) and after[5:-2] == before[5:-2]  # seq and CRC differ
+    # seq and CRC differ
+    assert not parse_header(after).signed and len(after) == len(before) and after[5:-2] == before[5:-2]
 
 
 # --- interoperability with pymavlink's own signer and verifier ---------------------------------------

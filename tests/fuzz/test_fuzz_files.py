@@ -39,7 +39,8 @@ ops_st = st.lists(st.one_of(
     st.tuples(st.just("delete_line"), st.integers(0, 10_000), st.just("")),
     st.tuples(st.just("dup_line"), st.integers(0, 10_000), st.just("")),
     st.tuples(st.just("swap_lines"), st.integers(0, 10_000), st.integers(0, 10_000).map(str)),
-    st.tuples(st.just("insert_line"), st.integers(0, 10_000), st.one_of(st.sampled_from(LINE_JUNK), st.text(max_size=30))),
+    st.tuples(st.just("insert_line"), st.integers(0, 10_000),
+              st.one_of(st.sampled_from(LINE_JUNK), st.text(max_size=30))),
     st.tuples(st.just("truncate"), st.integers(0, 100_000), st.just("")),
     st.tuples(st.just("char"), st.integers(0, 100_000), st.characters()),
 ), min_size=1, max_size=5)

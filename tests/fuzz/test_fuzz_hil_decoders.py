@@ -143,7 +143,8 @@ def test_odometry_frames_with_hostile_float32_fields_decode_as_the_contract_says
                           st.lists(st.floats(-1.0, 1.0, width=32), min_size=16, max_size=16)),
        mode=st.one_of(st.sampled_from([32, 160]), st.integers(0, 255)), flags=st.integers(0, (1 << 64) - 1),
        time_usec=st.one_of(st.integers(0, MAX_TIME_USEC), st.integers(0, (1 << 64) - 1)))
-def test_actuator_frames_with_hostile_channels_are_refused_or_applied_within_full_scale(controls, mode, flags, time_usec):
+def test_actuator_frames_with_hostile_channels_are_refused_or_applied_within_full_scale(controls, mode, flags,
+                                                                                       time_usec):
     count_case("ActuatorDecoder: HIL_ACTUATOR_CONTROLS over the wire")
     msg = over_the_wire(mavlink.MAVLink_hil_actuator_controls_message(time_usec, controls, mode, flags))
     decoder = ActuatorDecoder()
@@ -162,8 +163,10 @@ def test_actuator_frames_with_hostile_channels_are_refused_or_applied_within_ful
 
 @FUZZ
 @given(q=quaternion32, rates=st.lists(f32, min_size=3, max_size=3), ints=st.tuples(
-    st.integers(-(1 << 31), (1 << 31) - 1), st.integers(-(1 << 31), (1 << 31) - 1), st.integers(-(1 << 31), (1 << 31) - 1),
-    st.integers(-(1 << 15), (1 << 15) - 1), st.integers(-(1 << 15), (1 << 15) - 1), st.integers(-(1 << 15), (1 << 15) - 1),
+    st.integers(-(1 << 31), (1 << 31) - 1), st.integers(-(1 << 31), (1 << 31) - 1),
+    st.integers(-(1 << 31), (1 << 31) - 1),
+    st.integers(-(1 << 15), (1 << 15) - 1), st.integers(-(1 << 15), (1 << 15) - 1),
+    st.integers(-(1 << 15), (1 << 15) - 1),
     st.integers(0, 65535)))
 def test_hil_state_quaternion_frames_decode_to_finite_values_or_are_refused(q, rates, ints):
     count_case("decode_hil_state_quaternion: over the wire")

@@ -99,7 +99,8 @@ def nav_sample(t_us: int = 1_000_000, **changes) -> NavInput:
 def frame_info(t_us: int = 1_000_000, **changes) -> FrameInfo:
     base = FrameInfo(t_us=t_us, frame_index=2, arith="float", leg_index=0, d1_m=20.0, d2_m=-1.5, along_m=100.0,
                      psi0_rad=0.0, theta0_rad=-0.08, psi_corr_rad=0.5, theta_corr_rad=0.02, psi_com_rad=-0.5,
-                     theta_com_rad=-0.1, psi_crab_rad=0.0, current_n_m_s=0.0, current_e_m_s=0.0, sigma_heading=0.0, sigma_pitch=0.0, theta_i_rad_s=0.0, u_com_m_s=1.5,
+                     theta_com_rad=-0.1, psi_crab_rad=0.0, current_n_m_s=0.0, current_e_m_s=0.0,
+                     sigma_heading=0.0, sigma_pitch=0.0, theta_i_rad_s=0.0, u_com_m_s=1.5,
                      guid_h_mode="P", guid_v_mode="PID", psi_corr_saturated=False, theta_corr_saturated=False,
                      rudder_saturated=False, stern_saturated=False, rpm_saturated=False, reached_index=-1,
                      mission_complete=False, sat_events=0, sat_events_total=0)

@@ -61,7 +61,8 @@ def test_set_mode_message(base, custom, mode):
 @pytest.mark.parametrize("standard, mode", [(A.MAV_STANDARD_MODE_MISSION, M.MISSION),
                                             (A.MAV_STANDARD_MODE_CRUISE, M.HOLD),
                                             (A.MAV_STANDARD_MODE_SAFE_RECOVERY, M.SURFACE),
-                                            (A.MAV_STANDARD_MODE_POSITION_HOLD, None), (A.MAV_STANDARD_MODE_LAND, None)])
+                                            (A.MAV_STANDARD_MODE_POSITION_HOLD, None),
+                                            (A.MAV_STANDARD_MODE_LAND, None)])
 def test_standard_modes(standard, mode):
     assert mode_from_standard(float(standard))[0] == mode
 

@@ -48,7 +48,8 @@ def test_a_list_is_paced_in_bursts_and_a_new_request_restarts_it():
     assert len(restart) + len(rest) == N
 
 
-@pytest.mark.parametrize("msg, index", [(read("WP_RADIUS_M"), [p.name for p in PARAM_TABLE].index("WP_RADIUS_M")), (read(index=0), 0), (read("IGNORED", 3), 3)])
+@pytest.mark.parametrize("msg, index", [(read("WP_RADIUS_M"), [p.name for p in PARAM_TABLE].index("WP_RADIUS_M")),
+                                        (read(index=0), 0), (read("IGNORED", 3), 3)])
 def test_read_by_name_or_by_index(msg, index):
     proto = ParamProtocol(ParamSet.default())
     out = proto.handle(msg, 0)

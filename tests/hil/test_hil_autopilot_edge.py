@@ -192,7 +192,8 @@ def test_completion_is_announced_by_heartbeat_before_a_disarmed_answer(bench):
     assert not sample.armed and sample.t_us == edge.mission_complete_t_us
     # the answer carries the completion too (a lossy link may drop the heartbeat); the earlier ones do not
     assert sample.mission_complete
-    earlier = [decode_actuator_controls(m)[0] for m in received[:complete_at] if m.get_type() == "HIL_ACTUATOR_CONTROLS"]
+    earlier = [decode_actuator_controls(m)[0] for m in received[:complete_at]
+               if m.get_type() == "HIL_ACTUATOR_CONTROLS"]
     assert earlier and not any(a.mission_complete for a in earlier)
 
 

@@ -134,7 +134,8 @@ def test_auv_hil_run_with_gcs_puts_the_autopilot_on_a_ground_station_link(tmp_pa
         station.settimeout(0.2)
         port = station.getsockname()[1]
         run = subprocess.Popen([sys.executable, "-m", "hil_sim.cli_hil", "run", "--scenario", "paper", "--link", "udp",
-                                "--duration-s", "30", "--gcs", f"udpout:127.0.0.1:{port}", "--out", str(tmp_path / "r")],
+                                "--duration-s", "30", "--gcs", f"udpout:127.0.0.1:{port}",
+                                "--out", str(tmp_path / "r")],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         parser = mavlink.MAVLink(None)
         parser.robust_parsing = True

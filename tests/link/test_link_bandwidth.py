@@ -18,7 +18,8 @@ def test_frame_sizes_are_the_full_encoded_mavlink2_frames():
     header_and_crc = 10 + 2
     assert sizes["ODOMETRY"] == header_and_crc + mavlink.MAVLink_odometry_message.unpacker.size
     assert sizes["HIL_STATE_QUATERNION"] == header_and_crc + mavlink.MAVLink_hil_state_quaternion_message.unpacker.size
-    assert sizes["HIL_ACTUATOR_CONTROLS"] == header_and_crc + mavlink.MAVLink_hil_actuator_controls_message.unpacker.size
+    assert (sizes["HIL_ACTUATOR_CONTROLS"]
+            == header_and_crc + mavlink.MAVLink_hil_actuator_controls_message.unpacker.size)
     assert sizes["HEARTBEAT (autopilot)"] == sizes["HEARTBEAT (simulator)"] == header_and_crc + 9
     assert sizes["ODOMETRY"] == 245
 

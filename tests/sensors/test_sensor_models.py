@@ -114,7 +114,8 @@ def test_scenario_sensors_table(tmp_path):
     base = (load_scenario("paper").mission_path.parent / "paper.toml").read_text()
     text = base.replace('mission = "paper.waypoints"', f'mission = "{load_scenario("paper").mission_path}"')
     ok = tmp_path / "s.toml"
-    ok.write_text(text.replace("time_limit_s", "seabed_depth_m = 60.0\ntime_limit_s") + '\n[sensors]\npreset = "mems"\nseed = 7\n')
+    ok.write_text(text.replace("time_limit_s", "seabed_depth_m = 60.0\ntime_limit_s")
+                  + '\n[sensors]\npreset = "mems"\nseed = 7\n')
     sc = load_scenario(str(ok))
     assert (sc.seabed_depth_m, sc.sensors, sc.sensor_seed) == (60.0, "mems", 7)
     both = tmp_path / "both.toml"
