@@ -67,7 +67,7 @@ class Q16_16:
 
     # ---- edges -------------------------------------------------------------------------------
     @classmethod
-    def from_float(cls, x: float) -> "Q16_16":
+    def from_float(cls, x: float) -> Q16_16:
         """Nearest Q16.16 to x (ties away from zero), saturated to the int32 range; NaN is refused."""
         x = float(x)
         if math.isnan(x):
@@ -192,7 +192,7 @@ class Q2_30:
         raise AttributeError("Q2_30 is immutable")
 
     @classmethod
-    def from_float(cls, x: float) -> "Q2_30":
+    def from_float(cls, x: float) -> Q2_30:
         """Nearest Q2.30 to x (ties away from zero), saturated to [-2, 2); NaN is refused."""
         x = float(x)
         if math.isnan(x):

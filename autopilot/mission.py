@@ -52,7 +52,7 @@ class Mission:
         validate_waypoints(self.waypoints)
 
     @classmethod
-    def from_points(cls, points) -> "Mission":
+    def from_points(cls, points) -> Mission:
         """Mission from (north_m, east_m, depth_m) triples or Waypoint objects."""
         wps = []
         for i, p in enumerate(points):

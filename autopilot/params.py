@@ -195,7 +195,7 @@ class ParamSet:
             check_value(d.name, v)
 
     @classmethod
-    def default(cls) -> "ParamSet":
+    def default(cls) -> ParamSet:
         return cls(values=tuple(check_value(d.name, d.default) for d in PARAM_TABLE))
 
     def __getitem__(self, name: str):
@@ -206,14 +206,14 @@ class ParamSet:
         """The value of `name` (ParamError if unknown; there is no default to hide a typo)."""
         return self[name]
 
-    def with_value(self, name: str, value) -> "ParamSet":
+    def with_value(self, name: str, value) -> ParamSet:
         """A new set with `name` = `value`, validated (ParamError naming it)."""
         checked = check_value(name, value)
         values = list(self.values)
         values[_INDEX[name]] = checked
         return ParamSet(values=tuple(values))
 
-    def with_values(self, changes: dict) -> "ParamSet":
+    def with_values(self, changes: dict) -> ParamSet:
         """A new set with several values changed; all validated before any is applied."""
         result = self
         for name, value in changes.items():

@@ -83,7 +83,7 @@ class FaultSpec:
             raise ValueError(f"fault seed={self.seed!r}: must be an integer in 0..2**63-1")
 
     @classmethod
-    def parse(cls, text: str) -> "FaultSpec":
+    def parse(cls, text: str) -> FaultSpec:
         """`"loss=0.1,dup=0.02,delay-ms=50,seed=7"` -> FaultSpec; ValueError naming the bad key or value."""
         if not isinstance(text, str) or not text.strip():
             raise _spec_error(str(text), "empty")

@@ -73,7 +73,7 @@ class SysidAllowList:
         self.allowed = frozenset(self.allowed)
 
     @classmethod
-    def parse(cls, text: str) -> "SysidAllowList":
+    def parse(cls, text: str) -> SysidAllowList:
         """`"255,250-254"` -> the allow-list {250..255}; ValueError naming the bad item."""
         if not isinstance(text, str) or not text.strip():
             raise ValueError(f"bad system-id list {text!r}: empty")

@@ -103,7 +103,7 @@ class Link(ABC):
         self.counters.bytes_in += n_bytes
         self.counters.packets_in += 1
 
-    def __enter__(self) -> "Link":
+    def __enter__(self) -> Link:
         return self
 
     def __exit__(self, *exc) -> None:

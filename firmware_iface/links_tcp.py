@@ -68,7 +68,7 @@ class _TcpStream:
         return b"".join(chunks), None
 
 
-def _send_counted(link: Link, stream: "_TcpStream", data: bytes) -> None:
+def _send_counted(link: Link, stream: _TcpStream, data: bytes) -> None:
     """Send all of `data` on `stream`, counting the bytes or the error on `link`."""
     error = stream.send_all(data, SEND_TIMEOUT_S)
     if error is None:
@@ -77,7 +77,7 @@ def _send_counted(link: Link, stream: "_TcpStream", data: bytes) -> None:
         link._count_send_error(error)
 
 
-def _receive_counted(link: Link, stream: "_TcpStream") -> bytes:
+def _receive_counted(link: Link, stream: _TcpStream) -> bytes:
     """What `stream` has now (b"" if nothing), counting the bytes and any error on `link`."""
     data, error = stream.receive()
     if data:

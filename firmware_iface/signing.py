@@ -229,24 +229,24 @@ class UnsignedPolicy:
         return msg_id in self.allowed
 
     @classmethod
-    def strict(cls) -> "UnsignedPolicy":
+    def strict(cls) -> UnsignedPolicy:
         """Nothing unsigned is accepted (the default)."""
         return cls("strict")
 
     @classmethod
-    def heartbeat_and_radio_status(cls) -> "UnsignedPolicy":
+    def heartbeat_and_radio_status(cls) -> UnsignedPolicy:
         """Only HEARTBEAT and RADIO_STATUS may arrive unsigned: what the MAVLink spec lets a
         system accept so that it can see (and report) a peer that has no key."""
         return cls("heartbeat", allowed=_ids(("HEARTBEAT", "RADIO_STATUS")))
 
     @classmethod
-    def gcs(cls) -> "UnsignedPolicy":
+    def gcs(cls) -> UnsignedPolicy:
         """Ground-station link: mission, parameter, command (and other state-changing) traffic only
         signed (GCS_PROTECTED_MSG_IDS); telemetry and heartbeats may be unsigned."""
         return cls("gcs", allow_all_except=GCS_PROTECTED_MSG_IDS)
 
     @classmethod
-    def parse(cls, text: str) -> "UnsignedPolicy":
+    def parse(cls, text: str) -> UnsignedPolicy:
         """"strict" | "heartbeat" | "gcs" -> the policy; ValueError naming the bad name."""
         makers = {"strict": cls.strict, "heartbeat": cls.heartbeat_and_radio_status, "gcs": cls.gcs}
         key = text.strip().lower() if isinstance(text, str) else text

@@ -85,13 +85,13 @@ class OceanCurrent:
             self._knots.append((0.0, 0.0))
 
     @classmethod
-    def none(cls) -> "OceanCurrent":
+    def none(cls) -> OceanCurrent:
         """No current at all."""
         return cls(speed_m_s=0.0, toward_rad=0.0)
 
     @classmethod
     def from_knots_degrees(cls, speed_kn: float, toward_deg: float, vertical_m_s: float = 0.0,
-                           variation: CurrentVariation | None = None, dt_s: float = 0.01) -> "OceanCurrent":
+                           variation: CurrentVariation | None = None, dt_s: float = 0.01) -> OceanCurrent:
         """The command-line units: speed in knots, direction toward in degrees (0 = north, 90 = east)."""
         return cls(speed_m_s=_finite("speed_kn", speed_kn) * KNOT_M_S,
                    toward_rad=math.radians(_finite("toward_deg", toward_deg)),

@@ -82,7 +82,7 @@ class NullModem:
             raise RuntimeError("NullModem is not started")
         return self._ptys
 
-    def start(self) -> "NullModem":
+    def start(self) -> NullModem:
         """Create the ptys and start the relay; returns self."""
         if self._ptys is not None:
             raise RuntimeError("NullModem already started")
@@ -112,7 +112,7 @@ class NullModem:
         self._ptys = None
         self._thread = None
 
-    def __enter__(self) -> "NullModem":
+    def __enter__(self) -> NullModem:
         return self.start()
 
     def __exit__(self, *exc) -> None:

@@ -44,7 +44,7 @@ class TruthLog:
                    fmt="%.7g")
 
     @classmethod
-    def from_csv(cls, path: Path) -> "TruthLog":
+    def from_csv(cls, path: Path) -> TruthLog:
         """Read a truth.csv written by `write_csv` (by this process or the simulator process) back.
         ValueError names the file when the header is not TRUTH_COLUMNS or a value is not a number."""
         with open(path) as fh:

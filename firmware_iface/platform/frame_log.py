@@ -70,7 +70,7 @@ class FrameLog:
             writer.writerows(self._rows)
 
     @classmethod
-    def from_csv(cls, path: Path) -> "FrameLog":
+    def from_csv(cls, path: Path) -> FrameLog:
         """Read a frames.csv written by `write_csv` back (numbers as float, indices as int, modes as text).
         FrameLogFileError names the file and line of a wrong header or a bad value."""
         log = cls()

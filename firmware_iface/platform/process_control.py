@@ -44,7 +44,7 @@ class StopFlag:
         if not self._set:
             self.request(signum)
 
-    def install(self) -> "StopFlag":
+    def install(self) -> StopFlag:
         """Route SIGTERM and SIGINT to this flag; returns self. Call from the main thread."""
         signal.signal(signal.SIGTERM, self._handler)
         signal.signal(signal.SIGINT, self._handler)

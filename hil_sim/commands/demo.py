@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     crab = math.degrees(math.asin(0.7717 * math.sin(math.radians(70.0)) / 1.5))
     print("AUV 3D track-keeping demo: the firmware (auv-autopilot) flies the simulated NPS AUV (auv-sim)")
     print(f"over MAVLink 2 on {args.link.upper()}, two processes, lockstep at 2 Hz control / 100 Hz plant.")
-    print(f"Mission A(0,0,5) B(300,0,30) C(300,300,40) D(600,300,40) m NED; start 30 m right of AB.\n")
+    print("Mission A(0,0,5) B(300,0,30) C(300,300,40) D(600,300,40) m NED; start 30 m right of AB.\n")
     results = {}
     folders = []
     for name in SCENARIOS:

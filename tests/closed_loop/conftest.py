@@ -8,7 +8,7 @@ from hil_sim.run_inproc import AutopilotSetup, run_inproc
 from hil_sim.scenario import load_scenario
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def flown(scenario: str, gains: str = "nps_auv_u1p5", arith: str = "float", overrides: tuple = ()):
     record = run_inproc(load_scenario(scenario), AutopilotSetup(gains=gains, arith=arith, param_overrides=overrides))
     return record, build_metrics(record)

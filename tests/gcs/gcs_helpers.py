@@ -121,7 +121,7 @@ class Bench:
     now_us: int = 0
 
     @classmethod
-    def make(cls, mission: Mission | None = PAPER, params: ParamSet | None = None, **kwargs) -> "Bench":
+    def make(cls, mission: Mission | None = PAPER, params: ParamSet | None = None, **kwargs) -> Bench:
         a, b = memory_pair("gcs")
         service = GcsService(MavEndpoint(a, *ME), ParamSet.default() if params is None else params, mission, HOME,
                              **kwargs)

@@ -44,7 +44,7 @@ class ServiceRunner:
         self._thread = threading.Thread(target=self._run, name="gcs-service", daemon=True)
         self.error: BaseException | None = None
 
-    def __enter__(self) -> "ServiceRunner":
+    def __enter__(self) -> ServiceRunner:
         self._thread.start()
         return self
 

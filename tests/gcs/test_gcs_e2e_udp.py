@@ -6,7 +6,7 @@ import math
 import pytest
 
 from autopilot.app.cli import parse_mission_text
-from autopilot.mission_file import format_qgc_wpl, parse_qgc_wpl
+from autopilot.mission_file import format_qgc_wpl
 from autopilot.params import PARAM_TABLE, ParamSet
 from firmware_iface.gcs_mission import MissionConfig
 from firmware_iface.gcs_param_file import format_param_file

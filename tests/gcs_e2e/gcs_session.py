@@ -49,7 +49,7 @@ class GcsSession:
         except BaseException as exc:        # re-raised in the test's thread
             self.error = exc
 
-    def __enter__(self) -> "GcsSession":
+    def __enter__(self) -> GcsSession:
         self._thread.start()
         return self
 

@@ -16,7 +16,7 @@ from mav_client import download, mavlink, mavwp, upload
 from autopilot.geo import make_origin
 from autopilot.mission import Mission
 from autopilot.app.cli import parse_mission_text
-from autopilot.mission_file import format_qgc_wpl, parse_qgc_wpl
+from autopilot.mission_file import format_qgc_wpl
 
 pytestmark = pytest.mark.slow
 

@@ -143,7 +143,7 @@ def test_auv_hil_run_with_gcs_puts_the_autopilot_on_a_ground_station_link(tmp_pa
         while run.poll() is None or not heard:
             try:
                 data = station.recv(65536)
-            except socket.timeout:
+            except TimeoutError:
                 if run.poll() is not None:
                     break
                 continue

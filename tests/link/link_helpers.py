@@ -47,7 +47,7 @@ class FakeSnapshot:
     stern_plane_rad: float = -0.02
     propeller_rpm: float = 1200.0
 
-    def with_(self, **changes) -> "FakeSnapshot":
+    def with_(self, **changes) -> FakeSnapshot:
         return replace(self, **changes)
 
 
