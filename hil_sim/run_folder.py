@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 from hil_sim.metrics import score_commands, score_leg_activity, score_navigation, score_tracking
-from hil_sim.mission_scores import true_wheel_over_m
+from hil_sim.mission_scores import score_mission, true_wheel_over_m
 from hil_sim.percentiles import summary
 
 WAYPOINT_NAMES = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
@@ -77,7 +77,33 @@ def build_metrics(record) -> dict:
         "waypoint_names": names,
         "current": {"speed_m_s": record.scenario.current_speed_m_s,
                     "toward_deg": math.degrees(record.scenario.current_toward_rad)},
+        "mission_scores": mission_scores(record, frames, tracking["all_reached"]),
     }
+
+
+# Legs at least this long are survey lanes for the lane-coverage figure (docs/guidance.md, "Missions").
+LANE_MIN_LENGTH_M = 200.0
+
+
+def mission_scores(record, frames: dict, all_reached: bool) -> dict | None:
+    """hil_sim.mission_scores.score_mission from the truth (waypoints passed within their acceptance radius,
+    overshoot after each turn, leg coverage within 1 m, mission time against the ideal), plus the smallest
+    coverage over the legs of LANE_MIN_LENGTH_M or more; None without turn plans or frames."""
+    plans = getattr(record, "turn_plans", ())
+    if not plans or not frames:
+        return None
+    from autopilot.mission_file import parse_qgc_wpl
+
+    sc = record.scenario
+    mission = parse_qgc_wpl(sc.mission_path.read_text()).mission
+    speeds = mission.leg_speeds_m_s(record.params["SPD_CRUISE_M_S"])
+    cn = sc.current_speed_m_s * math.cos(sc.current_toward_rad)
+    ce = sc.current_speed_m_s * math.sin(sc.current_toward_rad)
+    scores = score_mission(record.truth.as_dict(), frames, record.waypoints_ned, plans, speeds, cn, ce,
+                           all_reached)
+    lanes = [r["coverage"] for r in scores["legs"] if r["flown"] and r["length_m"] >= LANE_MIN_LENGTH_M]
+    scores["min_lane_coverage"] = min(lanes) if lanes else None
+    return scores
 
 
 def leg_capture_kwargs(record) -> dict:

@@ -3,7 +3,7 @@
 A "max" bar fails when the measured value exceeds it, a "min" bar (captured) when the value is below it.
 A case that did not finish (error, timeout) fails every bar. A track figure that was not measured (no leg
 lasted the 60 s settling time) fails no bar; a mission time that was not measured (not every waypoint
-captured) fails the mission_time_s bar.
+captured) fails the mission_time_s and mission_time_ratio bars.
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ def evaluate(bars: dict, result: dict) -> tuple[bool, list[str]]:
         column, kind = BAR_KEYS[name]
         value = result.get(column)
         if value is None:
-            if name == "mission_time_s":
+            if name in ("mission_time_s", "mission_time_ratio"):
                 failed.append(name)
             continue
         if (kind == "max" and value > limit) or (kind == "min" and value < limit):

@@ -104,6 +104,11 @@ def result_from_metrics(metrics: dict) -> dict:
                 "max_abs_heading_correction_cmd_deg"):
         out[key] = metrics.get(key)
     out["failsafe_entries"] = metrics["failsafe_entries"]
+    scores = metrics.get("mission_scores")
+    out["all_waypoints_passed"] = (1.0 if scores["all_passed"] else 0.0) if scores else None
+    out["worst_overshoot_m"] = scores["worst_overshoot_m"] if scores else None
+    out["min_lane_coverage"] = scores["min_lane_coverage"] if scores else None
+    out["mission_time_ratio"] = scores["time_ratio"] if scores else None
     return out
 
 

@@ -21,7 +21,8 @@ MEASURE_COLUMNS = ("status", "all_reached", "waypoints_reached", "waypoints_tota
                    "sim_time_s", "worst_settled_xtrack_rms_m", "worst_xtrack_max_abs_m",
                    "worst_settled_vtrack_rms_m", "worst_vtrack_max_abs_m", "rudder_reversals_per_min",
                    "stern_reversals_per_min", "saturation_fraction", "max_abs_heading_correction_cmd_deg",
-                   "failsafe_entries")
+                   "failsafe_entries", "all_waypoints_passed", "worst_overshoot_m", "min_lane_coverage",
+                   "mission_time_ratio")
 LEG_FIELDS = ("name", "settled_xtrack_rms_m", "xtrack_max_abs_m", "settled_vtrack_rms_m", "vtrack_max_abs_m")
 TAIL_COLUMNS = ("bars_pass", "bars_failed", "wall_s", "cpu_s", "error")
 # Columns that depend on the machine, not on the case: left out when executors are compared.

@@ -26,6 +26,11 @@ BAR_KEYS = {
     "stern_reversals_per_min": ("stern_reversals_per_min", "max"),
     "saturation_fraction": ("saturation_fraction", "max"),
     "mission_time_s": ("mission_time_s", "max"),
+    # from metrics.json's mission_scores (hil_sim/mission_scores.py, docs/guidance.md)
+    "all_waypoints_passed": ("all_waypoints_passed", "min"),      # 1: every waypoint within its radius
+    "overshoot_after_turn_m": ("worst_overshoot_m", "max"),
+    "survey_lane_coverage": ("min_lane_coverage", "min"),          # legs of 200 m or more within 1 m
+    "mission_time_ratio": ("mission_time_ratio", "max"),           # against the ideal vehicle
 }
 _TOP_KEYS = ("name", "description", "scenario", "missions", "link", "gains", "time_limit_s", "factors", "bars")
 _FACTOR_KEYS = ("current_kn", "current_toward_deg", "cruise_m_s", "model_error_pct", "start_offset_m", "params",
