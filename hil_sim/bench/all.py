@@ -54,8 +54,13 @@ def _timing_figures(r: dict) -> list[tuple[str, str, str]]:
         if c is not None:
             bar = (f"max ≤ {bars['frame_compute_float_max_us_limit']:.0f} µs: {_bar(bars['frame_compute_float_ok'])}"
                    if arith == "float" else "")
-            rows.append((f"frame compute, {arith} (µs): p50 / p99 / max", f"{c['p50']:.1f} / {c['p99']:.1f} / "
-                                                                          f"{c['max']:.1f}", bar))
+            in_loop = c.get("in_loop") or {}
+            label = f"frame compute, {arith} (µs): p50 / p99 / max back to back"
+            value = f"{c['p50']:.1f} / {c['p99']:.1f} / {c['max']:.1f}"
+            if "max" in in_loop:
+                label += " / max in the 2 Hz loop"
+                value += f" / {in_loop['max']:.1f}"
+            rows.append((label, value, bar))
     cyclic = r.get("cyclictest") or {}
     if isinstance(cyclic.get("latency_us"), dict):
         lat = cyclic["latency_us"]
@@ -74,10 +79,23 @@ def _hil_figures(r: dict) -> list[tuple[str, str, str]]:
     ]
 
 
+def _campaign_figures(r: dict) -> list[tuple[str, str, str]]:
+    rows = []
+    for run in r["runs"]:
+        rows.append((f"{r['cases']} cases of robustness.toml, {run['workers']} worker(s): wall s, cases/min, speed-up",
+                     f"{run['wall_s']:.1f} / {run['cases_per_min']:.1f} / {run['speedup']:.2f}×",
+                     "results identical" if run["same_results"] else "RESULTS DIFFER"))
+    best = max(run["cases_per_min"] for run in r["runs"])
+    rows.append(("CPU s per case (serial)", f"{r['runs'][0]['cpu_s_per_case']:.2f}",
+                 f"goal {r['goal_cases_per_min']:.0f} cases/min: {_bar(best >= r['goal_cases_per_min'])}"))
+    return rows
+
+
 BENCH_RUNS = (
     BenchRun("plant", ("--steps", "20000"), _plant_figures),
     BenchRun("timing", ("--seconds", "10"), _timing_figures),
     BenchRun("hil", ("--scenario", "paper-current", "--link", "udp", "--repeat", "3"), _hil_figures),
+    BenchRun("campaign", ("--cases", "8", "--workers", "1,2"), _campaign_figures),
 )
 
 
@@ -142,7 +160,6 @@ def markdown(runs: list[dict], host: dict, started_utc: str, command: str) -> st
         lines += ["| figure | measured | bar |", "|---|---|---|"]
         lines += [f"| {figure} | {value} | {bar} |" for figure, value, bar in bench.figures(r["result"])]
         lines.append("")
-    lines += ["A campaign benchmark (`auv-hil campaign`) is added to BENCH_RUNS when that command exists.", ""]
     return "\n".join(lines)
 
 
