@@ -6,20 +6,9 @@ frame configuration is built. `ParamSet` is immutable: `with_value` returns a ne
 unknown name, a non-number, a non-finite or out-of-range value, or a fraction for an integer parameter,
 with a ParamError naming the parameter. A new set is swapped in between frames, as a whole.
 
-The guidance defaults come from closed-loop runs against the plant (docs/guidance.md, "Defaults"): a random
-search over the heading gains, D_max, the limit, the transfer time and the acceptance radius, scored on
-both reference scenarios, then checked on five other currents (0.5-1 kn more or less, 20-90 deg other
-directions). With GUID_CUR_FF = 1 the crab angle comes from the current observer, so heading Kp no longer
-has to hold the crab in P mode, and the integral is only a trim for what the estimate misses (limited to
-2 deg: a larger or faster integral winds up in the overshoot after a sharp turn and costs settled RMS).
-The paper's law alone (GUID_CUR_FF = 0) needs the integral to hold the whole crab: set GUID_H_KI 0.005
-and GUID_H_IMAX_DEG 40 with it (docs/guidance.md); Kp * D_max = 0.6 rad still exceeds the 0.504 rad crab.
-The 50 m acceptance sphere starts the
-turn early enough for the 33.5 m tactical diameter plus the drift of a 0.77 m/s current during a 129 deg
-turn; a mission needs legs longer than the sphere (see WP_RADIUS_M in docs/guidance.md). That sphere is the
-pass-through capture (WP_TURN_MODE 0). The defaults now fly LOS about the observed crab (GUID_LAW 1) with
-pass-by turns (WP_TURN_MODE 1) whose wheel-over comes from the turning radius, speed and current
-(docs/guidance.md, "Guidance for any mission"); PAPER_LAW_PARAMS also selects the paper's law (GUID_LAW 0).
+Defaults fly LOS about the observed crab (GUID_LAW 1) with pass-by turns (WP_TURN_MODE 1); how each default
+was chosen and what it gives is in docs/guidance.md ("Defaults", "Guidance for any mission"). PAPER_LAW_PARAMS
+selects the paper's law alone, whose integral must hold the whole crab.
 """
 from __future__ import annotations
 
