@@ -33,7 +33,8 @@ from autopilot.fixed_point import Q16_16
 from autopilot.gains import Gains, check_command_limits, load_gains
 from autopilot.guidance import (MODE_LOS, MODE_NAMES, GuidanceParams, GuidanceState, guidance_step,
                                 initial_guidance_state, make_guidance_params)
-from autopilot.los_guidance import LosParams, LosState, initial_los_state, los_step, make_los_params
+from autopilot.los_guidance import (LOS_RATE, LosParams, LosState, initial_los_state, los_step, make_los_params,
+                                    make_rate_params)
 from autopilot.mission import Mission
 from autopilot.mission_checks import mission_findings, refusals
 from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP_TURN_PASS_BY, ParamSet
@@ -183,7 +184,8 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
                                 p["SPD_IMAX_RPM"], dt_s),
         seq=make_sequencer_params(ar, p["WP_RADIUS_M"], p["WP_CAPTURE"], len(legs), extras.pop("switches")),
         u_cruise_m_s=ar.num(min(p["SPD_CRUISE_M_S"], p["SPD_MAX_M_S"])),
-        cur=make_current_observer_params(ar, p["GUID_CUR_TAU_S"], dt_s, p["SPD_CRUISE_M_S"], p["GUID_CUR_FF"]),
+        cur=make_current_observer_params(ar, p["GUID_CUR_TAU_S"], dt_s, p["SPD_CRUISE_M_S"], p["GUID_CUR_FF"],
+                                         p["GUID_CUR_TAU0_S"]),
         **extras,
     )
 
@@ -201,7 +203,10 @@ def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float)
     """Config time: the heading law (GUID_LAW), per-leg speeds clamped to SPD_MAX_M_S, the turn plan of every
     leg (pass-by wheel-over and acceptance radii), loiter times in frames and the end-of-mission action."""
     los = None
-    if p["GUID_LAW"] != GUID_LAW_PAPER:
+    if p["GUID_LAW"] == LOS_RATE:
+        los = make_rate_params(ar, p["GUID_CR_T_S"], p["GUID_CR_LIM_DEG"], p["GUID_CR_VMIN"], dt_s,
+                               bool(p["GUID_CUR_FF"]))
+    elif p["GUID_LAW"] != GUID_LAW_PAPER:
         los = make_los_params(ar, p["GUID_LAW"], p["GUID_LOS_LA_M"], p["GUID_LOS_CHI_DEG"], p["GUID_LOS_KI"],
                               p["GUID_LOS_IMAX"], dt_s, bool(p["GUID_CUR_FF"]))
     asked = mission.leg_speeds_m_s(p["SPD_CRUISE_M_S"])

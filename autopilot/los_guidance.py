@@ -13,6 +13,20 @@ computed for that course (not for the track), so the vehicle keeps moving along 
     crab'  = asin(-(c . r') / U),  r' = sin(chi') t + cos(chi') r   (right normal of the commanded course)
     psi_com    = psi0 - chi' + crab'                                  (crab' = 0 without the observer)
 
+Closing-rate law (GUID_LAW 3, the project's): the closing angle beyond the crab that closes the track at
+d1' = -d1 / T, bounded by how far beyond the crab it may go and by a floor on the progress along the track:
+
+    s_c    = -(c . r) / U,  crab = asin(s_c)                              (the track's crab, as the paper law's)
+    psi'   = d1 / (T U cos(crab))                                         (1/cos by its series in s_c^2)
+    psi'  in [-L, L]  and  |crab - psi'| <= A,  cos A = (v_min - c . t) / U    (A by asin, <= 90 deg)
+    psi_com = psi0 + crab - psi'
+
+Near the track d1' = U sin(crab - psi') + c . r = -U cos(crab) psi' = -d1 / T whatever the current: LOS with a
+look-ahead time T (Delta = T times the ground speed), which a fixed Delta cannot give when the ground speed is
+0.5-2.5 m/s in a 2 kn current. Far from it the heading may turn L beyond the crab (the paper's 45 deg by
+default), but never so far that the progress U cos(heading offset) + c . t drops below v_min (in a current
+across the track the fastest closing is almost square to it; with a head current that would go backwards).
+
 d1 is the cross-track error (m, + right), Delta the look-ahead distance, t and r the leg's horizontal unit
 vectors, c the observer's current estimate, U the leg's speed command through the water. The law returns
 psi' = chi' - crab' so that psi_com = psi0 - psi' as for the paper's law (frame.py adds no crab of its own).
@@ -24,19 +38,26 @@ and the integral bounds are computed at configuration. The integral state restar
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from autopilot.arith import Arith, asin_approx, clamp_sym, sin_cos_approx
 
 LOS_ILOS = 1
 LOS_ALOS = 2
-LOS_NAMES = {LOS_ILOS: "ILOS", LOS_ALOS: "ALOS"}
+LOS_RATE = 3
+LOS_NAMES = {LOS_ILOS: "ILOS", LOS_ALOS: "ALOS", LOS_RATE: "RATE"}
 
 # atan(x) ~ x * (a1 + a3 x^2 + a5 x^4 + a7 x^6 + a9 x^8) on [-1, 1]: Abramowitz and Stegun, Handbook of
 # Mathematical Functions, formula 4.4.49 (|error| <= 1e-5).
 ATAN_COEFFS = (0.9998660, -0.3302995, 0.1801410, -0.0851330, 0.0208351)
 CHI_MAX_LIMIT_DEG = 45.0
+# 1/cos(asin(s)) = (1 - q)^(-1/2), q = s^2 <= ASIN_ARG_MAX^2 = 0.49: the binomial series to q^7 (0.5 % short at
+# q = 0.49, a gain error only).
+SEC_COEFFS = tuple(math.comb(2 * k, k) / 4.0 ** k for k in range(8))
+RATE_LIM_MAX_DEG = 90.0
+# Below this speed command the closing-rate gain is taken at this speed (1/U is 0 there, see frame.py).
+RATE_MIN_SPEED_M_S = 0.2
 
 
 @dataclass(frozen=True)
@@ -54,6 +75,12 @@ class LosParams:
     dt_s: Any
     crab: bool            # GUID_CUR_FF: heading about the commanded course in the observer's current
     atan_coeffs: tuple
+    # closing-rate law (LOS_RATE) only
+    inv_t_per_s: Any = None     # 1 / T
+    lim_rad: Any = None         # L: closing angle beyond the crab
+    v_min_m_s: Any = None       # progress floor along the track
+    inv_u_slow_s_m: Any = None  # 1 / RATE_MIN_SPEED_M_S, for a leg whose 1/U is given as 0
+    sec_coeffs: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -69,11 +96,22 @@ class LosInfo:
     saturated: bool   # the LOS ratio was clamped at tan(chi_max)
 
 
+def make_rate_params(ar: Arith, t_s: float, lim_deg: float, v_min_m_s: float, dt_s: float, crab: bool) -> LosParams:
+    """Config time: the closing-rate law with time constant t_s, closing angle beyond the crab <= lim_deg,
+    progress along the track >= v_min_m_s."""
+    if not (t_s > 0.0 and 0.0 < lim_deg <= RATE_LIM_MAX_DEG and dt_s > 0.0 and math.isfinite(v_min_m_s)):
+        raise ValueError("closing-rate law: t_s > 0, 0 < lim_deg <= 90, dt_s > 0 and a finite v_min required")
+    base = make_los_params(ar, LOS_ILOS, 1.0, CHI_MAX_LIMIT_DEG, 0.0, 0.0, dt_s, crab)
+    return replace(base, variant=LOS_RATE, inv_t_per_s=ar.num(1.0 / t_s), lim_rad=ar.num(math.radians(lim_deg)),
+                   v_min_m_s=ar.num(v_min_m_s), inv_u_slow_s_m=ar.num(1.0 / RATE_MIN_SPEED_M_S),
+                   sec_coeffs=ar.vec(SEC_COEFFS))
+
+
 def make_los_params(ar: Arith, variant: int, lookahead_m: float, chi_max_deg: float, ki: float,
                     integ_limit: float, dt_s: float, crab: bool) -> LosParams:
     """Config time. ki is sigma (ILOS, -) or gamma (ALOS, rad/(m s)); integ_limit is the |y_int| bound in m
     (ILOS) or the |beta_hat| bound in deg (ALOS)."""
-    if variant not in LOS_NAMES:
+    if variant not in (LOS_ILOS, LOS_ALOS):
         raise ValueError(f"LOS variant {variant!r}: expected {LOS_ILOS} (ILOS) or {LOS_ALOS} (ALOS)")
     if not (lookahead_m > 0.0 and 0.0 < chi_max_deg <= CHI_MAX_LIMIT_DEG and dt_s > 0.0 and ki >= 0.0):
         raise ValueError("LOS: lookahead_m > 0, 0 < chi_max_deg <= 45, dt_s > 0 and ki >= 0 required")
@@ -105,6 +143,8 @@ def los_step(p: LosParams, s: LosState, d1_m, current_along_m_s, current_right_m
     inv_u_s_m: the leg's speed command and its inverse (0 for no crab). Returns (psi_corr_rad, state, info)
     with psi_com = psi0 - psi_corr."""
     ar = p.ar
+    if p.variant == LOS_RATE:
+        return _rate_step(p, s, d1_m, current_along_m_s, current_right_m_s, u_m_s, inv_u_s_m)
     if p.variant == LOS_ILOS:
         x, saturated = clamp_sym((d1_m + p.sigma * s.integ) * p.inv_delta_per_m, p.ratio_max)
         chi = atan_unit(p, x)
@@ -124,3 +164,41 @@ def los_step(p: LosParams, s: LosState, d1_m, current_along_m_s, current_right_m
     else:
         crab = ar.zero
     return chi - crab, LosState(integ=integ), LosInfo(chi_rad=chi, crab_rad=crab, integ=integ, saturated=saturated)
+
+
+def _series(coeffs: tuple, q):
+    acc = coeffs[-1]
+    for c in coeffs[-2::-1]:
+        acc = c + q * acc
+    return acc
+
+
+def _rate_step(p: LosParams, s: LosState, d1_m, c_along, c_right, u_m_s, inv_u_s_m):
+    """The closing-rate law (module docstring); info.chi_rad is the closing angle beyond the crab, psi'."""
+    ar = p.ar
+    inv_u = p.inv_u_slow_s_m if inv_u_s_m == ar.zero else inv_u_s_m
+    if p.crab:
+        s_c, _ = clamp_sym((ar.zero - c_right) * inv_u_s_m, ar.asin_arg_max)
+        crab, _ = asin_approx(ar, s_c)
+        sec = _series(p.sec_coeffs, s_c * s_c)
+        a = (p.v_min_m_s - c_along) * inv_u_s_m
+    else:
+        crab, sec = ar.zero, ar.one
+        a = p.v_min_m_s * inv_u_s_m
+    if a < ar.zero:
+        a = ar.zero
+    reach = ar.half_pi - asin_approx(ar, a)[0]          # A: the largest heading offset that keeps v_min
+    lo, hi = crab - reach, crab + reach
+    if lo < ar.zero - p.lim_rad:
+        lo = ar.zero - p.lim_rad
+    if hi > p.lim_rad:
+        hi = p.lim_rad
+    corr = d1_m * p.inv_t_per_s * inv_u * sec
+    saturated = True
+    if corr > hi:
+        corr = hi
+    elif corr < lo:
+        corr = lo
+    else:
+        saturated = False
+    return corr - crab, s, LosInfo(chi_rad=corr, crab_rad=crab, integ=s.integ, saturated=saturated)

@@ -19,7 +19,7 @@ NAME_MAX_LEN = 16
 
 SMC_FUNC_SIGN, SMC_FUNC_SAT, SMC_FUNC_TANH = 0, 1, 2
 WP_CAPTURE_SPHERE, WP_CAPTURE_PLANE, WP_CAPTURE_EITHER = 0, 1, 2
-GUID_LAW_PAPER, GUID_LAW_ILOS, GUID_LAW_ALOS = 0, 1, 2
+GUID_LAW_PAPER, GUID_LAW_ILOS, GUID_LAW_ALOS, GUID_LAW_RATE = 0, 1, 2, 3
 WP_TURN_PASS_THROUGH, WP_TURN_PASS_BY = 0, 1
 MIS_END_HOLD, MIS_END_SURFACE, MIS_END_LOITER = 0, 1, 2
 
@@ -78,7 +78,8 @@ PARAM_TABLE: tuple = (
     ParamDef("FS_TIMEOUT_MS", "ms", 200, 60000, 1500, "nav-input silence before the executive's failsafe",
              integer=True),
     # guidance for any mission (docs/guidance.md, "Line of sight" and "Turns"); appended, table order is the index
-    ParamDef("GUID_LAW", "enum", 0, 2, GUID_LAW_ILOS, "heading law: 0 paper multi-mode, 1 ILOS, 2 ALOS",
+    ParamDef("GUID_LAW", "enum", 0, 3, GUID_LAW_ILOS,
+             "heading law: 0 paper multi-mode, 1 ILOS, 2 ALOS, 3 closing rate",
              integer=True),
     ParamDef("GUID_LOS_LA_M", "m", 2.0, 200.0, 20.0, "LOS look-ahead distance Delta"),
     ParamDef("GUID_LOS_CHI_DEG", "deg", 5.0, 45.0, 45.0, "LOS bound on the closing course angle"),
@@ -132,6 +133,11 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_M_QD", "1/s^2", -10.0, 10.0, -0.1361040458, "pitch model: dq/dt per stern plane"),
     ParamDef("NAV_FS_MASK", "bits", 0, 31, 27, "health flags that take the failsafe (docs/navigation.md)",
              integer=True),
+    # heading in strong currents (docs/guidance.md, "Line of sight"): observer fast start, closing-rate law
+    ParamDef("GUID_CUR_TAU0_S", "s", 0.5, 600.0, 1.0, "current observer's first time constant (fast start)"),
+    ParamDef("GUID_CR_T_S", "s", 2.0, 120.0, 10.0, "closing-rate law: time constant of the track closing"),
+    ParamDef("GUID_CR_LIM_DEG", "deg", 5.0, 90.0, 45.0, "closing-rate law: closing angle beyond the crab"),
+    ParamDef("GUID_CR_VMIN", "m/s", -2.0, 2.0, 0.2, "closing-rate law: least progress along the track"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

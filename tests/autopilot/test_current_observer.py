@@ -19,16 +19,18 @@ KNOT = 0.514444
 PAPER_CURRENT = (0.7717 * math.cos(math.radians(20.0)), 0.7717 * math.sin(math.radians(20.0)))  # N, E m/s
 
 
-def fly(ar, frames, heading_of_k, current_ne, u=1.5, v=0.0, noise_m=0.0, seed=0, pitch=0.0, w=0.0):
+def fly(ar, frames, heading_of_k, current_ne, u=1.5, v=0.0, noise_m=0.0, seed=0, pitch=0.0, w=0.0, tau_s=TAU_S,
+        tau0_s=None):
     """Run the observer over `frames` frames of a vehicle at (u, v, w) through the water with heading
     heading_of_k(k) (rad) and a constant pitch, drifting with current_ne; returns (state, params)."""
-    states = list(fly_states(ar, frames, heading_of_k, current_ne, u, v, noise_m, seed, pitch, w))
+    states = list(fly_states(ar, frames, heading_of_k, current_ne, u, v, noise_m, seed, pitch, w, tau_s, tau0_s))
     return states[-1]
 
 
-def fly_states(ar, frames, heading_of_k, current_ne, u=1.5, v=0.0, noise_m=0.0, seed=0, pitch=0.0, w=0.0):
-    """As fly, yielding (state, params) after every frame."""
-    p = make_current_observer_params(ar, TAU_S, DT_S, 1.5, True)
+def fly_states(ar, frames, heading_of_k, current_ne, u=1.5, v=0.0, noise_m=0.0, seed=0, pitch=0.0, w=0.0,
+               tau_s=TAU_S, tau0_s=None):
+    """As fly, yielding (state, params) after every frame (tau0_s: the fast start's first time constant)."""
+    p = make_current_observer_params(ar, tau_s, DT_S, 1.5, True, tau0_s)
     s = initial_current_observer_state(p)
     rng = np.random.default_rng(seed)
     north = east = 0.0
@@ -148,3 +150,54 @@ def test_the_crab_angle_cancels_the_current_across_the_leg(ar, leg_end, expected
     assert ar.to_float(crab_angle(off, s, leg.right_n, leg.right_e)[0]) == 0.0
     stopped = make_current_observer_params(ar, TAU_S, DT_S, 0.0, True)
     assert ar.to_float(crab_angle(stopped, s, leg.right_n, leg.right_e)[0]) == 0.0
+
+
+@pytest.mark.parametrize("ar", BOTH, ids=lambda a: a.name)
+@pytest.mark.parametrize("frames, fast_at_least, slow_at_most", [(10, 0.90, 0.12), (20, 0.98, 0.30)])
+def test_the_fast_start_finds_a_current_in_seconds_where_the_steady_gains_take_a_minute(ar, frames, fast_at_least,
+                                                                                        slow_at_most):
+    # 1 m/s across the heading from the first sample: 5 s and 10 s later, tau0 = 1 s against tau = 10 s alone
+    fast, _ = fly(ar, frames + 1, lambda k: 0.3, (0.0, 1.0), tau_s=10.0, tau0_s=1.0)
+    slow, _ = fly(ar, frames + 1, lambda k: 0.3, (0.0, 1.0), tau_s=10.0)
+    assert estimate(ar, fast)[1] >= fast_at_least
+    assert estimate(ar, slow)[1] <= slow_at_most
+
+
+def test_the_fast_start_ends_in_the_steady_gains():
+    p = make_current_observer_params(FLOAT, 10.0, DT_S, 1.5, True, 1.0)
+    # tau_n = max(1, 0.3 n dt) < 10 s for n < 67: a table of 66 updates, then the steady gains
+    assert len(p.start_gains) == 66
+    assert p.start_gains[-1][1] > p.k_cur_per_s
+    s, _ = fly(FLOAT, 100, lambda k: 0.0, (0.3, 0.0), tau_s=10.0, tau0_s=1.0)
+    assert s.updates == 66
+    assert make_current_observer_params(FLOAT, 10.0, DT_S, 1.5, True, 20.0).start_gains == ()
+
+
+def test_the_fast_start_noise_is_close_to_a_least_squares_fit_of_the_same_samples():
+    # 0.3 m position noise, still water: the spread of the estimate over 40 runs after 5 s and 10 s, against
+    # the spread of the slope of a straight line fitted to the same position samples
+    for frames in (10, 20):
+        estimates, slopes = [], []
+        for seed in range(40):
+            s, _ = fly(FLOAT, frames + 1, lambda k: 0.0, (0.0, 0.0), noise_m=0.3, seed=seed, tau_s=10.0, tau0_s=1.0)
+            estimates.append(estimate(FLOAT, s)[0])
+            rng = np.random.default_rng(seed)      # the same north noise as fly_states drew (north, east alternate)
+            north_noise = rng.normal(0, 0.3, size=2 * (frames + 1))[0::2]
+            slopes.append(np.polyfit(np.arange(frames + 1) * DT_S, north_noise, 1)[0])
+        assert np.std(estimates) < 1.5 * np.std(slopes)
+
+
+@pytest.mark.parametrize("ar", BOTH, ids=lambda a: a.name)
+def test_a_gap_during_the_fast_start_keeps_the_estimate_and_goes_to_the_steady_gains(ar):
+    s, p = fly(ar, 6, lambda k: 0.0, (0.5, 0.0), tau_s=10.0, tau0_s=1.0)
+    z = ar.num(0.0)
+    s = current_observer_step(p, s, s.t_prev_us + 3_000_000, ar.num(50.0), z, z, z, z, ar.num(1.5), z, z)
+    assert s.updates == len(p.start_gains)
+
+
+def test_fixed_point_follows_the_float_estimate_through_the_fast_start():
+    heading = lambda k: math.radians(40.0 + 20.0 * math.sin(k / 30.0))  # noqa: E731
+    for frames in (4, 12, 80):
+        sf, _ = fly(FLOAT, frames, heading, PAPER_CURRENT, tau_s=10.0, tau0_s=1.0)
+        sq, _ = fly(FIXED, frames, heading, PAPER_CURRENT, tau_s=10.0, tau0_s=1.0)
+        assert np.allclose(estimate(FLOAT, sf), estimate(FIXED, sq), atol=0.005)

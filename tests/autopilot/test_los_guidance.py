@@ -5,7 +5,8 @@ import math
 import pytest
 
 from autopilot.arith import get_arith
-from autopilot.los_guidance import (LOS_ALOS, LOS_ILOS, atan_unit, initial_los_state, los_step, make_los_params)
+from autopilot.los_guidance import (LOS_ALOS, LOS_ILOS, atan_unit, initial_los_state, los_step, make_los_params,
+                                    make_rate_params)
 
 
 def params(arith="float", variant=LOS_ILOS, lookahead=20.0, chi_deg=45.0, ki=0.0, imax=20.0, crab=True):
@@ -114,3 +115,90 @@ def test_fixed_point_law_follows_the_float_law(variant, d1, c_along, c_right):
         cq, sq, _ = step(pq, d1, c_along, c_right, state=sq)
         # polynomial evaluation and a few truncated products in Q16.16: well under a milliradian
         assert cq == pytest.approx(cf, abs=1e-3)
+
+
+# ---- the closing-rate law (GUID_LAW 3) ---------------------------------------------------------------------
+def rate(arith="float", t_s=10.0, lim_deg=45.0, v_min=0.2, crab=True):
+    return make_rate_params(get_arith(arith), t_s, lim_deg, v_min, 0.5, crab)
+
+
+def heading_offset(p, d1, c_along=0.0, c_right=0.0, u=1.5):
+    """The commanded heading minus the track's course (rad), and the law's info."""
+    corr, _, info = step(p, d1, c_along, c_right, u)
+    return -corr, info
+
+
+@pytest.mark.parametrize("d1, expected_deg", [
+    (0.0, 0.0), (3.0, math.degrees(3.0 / 15.0)), (-6.0, -math.degrees(6.0 / 15.0)), (30.0, 45.0), (-500.0, -45.0)])
+def test_rate_law_in_still_water_turns_d1_over_t_u_toward_the_track_bounded_at_the_limit(d1, expected_deg):
+    off, info = heading_offset(rate(), d1)
+    assert math.degrees(-off) == pytest.approx(expected_deg, abs=1e-3)
+    assert info.saturated == (abs(d1) > 15.0 * math.radians(45.0))
+
+
+@pytest.mark.parametrize("c_right", [1.03, -0.77, 0.3])
+@pytest.mark.parametrize("c_along", [0.0, -0.7, 0.9])
+def test_rate_law_closes_at_d1_over_t_whatever_the_current(c_right, c_along):
+    # near the track the rate across it is -d1 / T: psi' = d1 / (T U cos(crab)); the rate is off by the
+    # linearisation (1.3 % here) and asin's series (7e-4 rad at 0.7, 0.8 mm/s across)
+    u, d1 = 1.5, 0.3
+    off, info = heading_offset(rate(), d1, c_along, c_right, u)
+    crab = math.asin(-c_right / u)
+    assert info.crab_rad == pytest.approx(crab, abs=1e-3)
+    assert info.chi_rad == pytest.approx(d1 / (10.0 * u * math.cos(crab)), rel=0.01)
+    d1_dot = u * math.sin(off) + c_right
+    assert d1_dot == pytest.approx(-d1 / 10.0, abs=0.0015)
+
+
+def test_rate_law_on_the_track_holds_the_crab():
+    off, info = heading_offset(rate(), 0.0, 0.4, 0.77)
+    assert off == pytest.approx(math.asin(-0.77 / 1.5), abs=1e-3) and info.chi_rad == 0.0
+
+
+@pytest.mark.parametrize("c_along, c_right, v_min", [(0.0, 1.03, 0.2), (-0.73, 0.73, 0.0), (-0.73, 0.73, 0.2),
+                                                     (0.73, 0.73, 0.2)])
+def test_rate_law_far_off_keeps_the_progress_floor_along_the_track(c_along, c_right, v_min):
+    # 40 m right of the track, the current setting it further right: up to 90 deg beyond the crab allowed
+    u = 1.5
+    off, info = heading_offset(rate(lim_deg=90.0, v_min=v_min), 40.0, c_along, c_right, u)
+    progress = u * math.cos(off) + c_along
+    closing = -(u * math.sin(off) + c_right)
+    assert progress >= v_min - 0.01 and closing > 0.4
+    if c_along <= 0.0:
+        assert progress == pytest.approx(v_min, abs=0.01)       # the floor is what bounds it
+    else:
+        assert math.degrees(abs(off)) == pytest.approx(90.0, abs=0.01)   # square to the track, still progressing
+
+
+def test_rate_law_in_a_head_current_beyond_the_series_range_turns_at_most_45_6_deg():
+    # (v_min - c.t) / U = 0.82 > 0.7: the angle that keeps v_min is asin's clamp, acos(0.7) = 45.6 deg
+    off, _ = heading_offset(rate(lim_deg=90.0), 40.0, -1.03, 0.0)
+    assert math.degrees(-off) == pytest.approx(math.degrees(math.acos(0.7)), abs=0.05)
+
+
+def test_rate_law_without_the_observer_uses_no_current():
+    off, info = heading_offset(rate(crab=False), 1.5, -0.9, 0.9)
+    assert info.crab_rad == 0.0 and -off == pytest.approx(1.5 / 15.0, abs=1e-6)
+
+
+def test_rate_law_at_a_speed_without_a_crab_still_steers():
+    p = rate()
+    ar = p.ar
+    corr, _, _ = los_step(p, initial_los_state(p), ar.num(1.0), ar.zero, ar.zero, ar.num(0.1), ar.zero)
+    assert corr == pytest.approx(1.0 / (10.0 * 0.2))
+
+
+def test_rate_law_refuses_a_bad_configuration():
+    for bad in (dict(t_s=0.0), dict(lim_deg=0.0), dict(lim_deg=95.0), dict(v_min=math.nan)):
+        with pytest.raises(ValueError, match="closing-rate"):
+            rate(**bad)
+
+
+@pytest.mark.parametrize("lim_deg, v_min", [(45.0, 0.2), (90.0, 0.0)])
+@pytest.mark.parametrize("d1, c_along, c_right", [(0.0, 0.0, 0.0), (3.5, 0.2, -0.4), (-25.0, -0.7, 0.7),
+                                                   (12.0, 0.5, 1.0), (-0.4, 0.0, 0.1), (60.0, -1.03, 0.0),
+                                                   (-40.0, 0.0, -1.03)])
+def test_fixed_point_rate_law_follows_the_float_law(lim_deg, v_min, d1, c_along, c_right):
+    cf, _, _ = step(rate("float", lim_deg=lim_deg, v_min=v_min), d1, c_along, c_right)
+    cq, _, _ = step(rate("fixed", lim_deg=lim_deg, v_min=v_min), d1, c_along, c_right)
+    assert cq == pytest.approx(cf, abs=1e-3)
