@@ -6,9 +6,9 @@ frame configuration is built. `ParamSet` is immutable: `with_value` returns a ne
 unknown name, a non-number, a non-finite or out-of-range value, or a fraction for an integer parameter,
 with a ParamError naming the parameter. A new set is swapped in between frames, as a whole.
 
-Defaults fly LOS about the observed crab (GUID_LAW 1) with pass-by turns (WP_TURN_MODE 1); how each default
-was chosen and what it gives is in docs/guidance.md ("Defaults", "Guidance for any mission"). PAPER_LAW_PARAMS
-selects the paper's law alone, whose integral must hold the whole crab.
+Defaults fly the closing-rate law about the observed crab (GUID_LAW 3) with pass-by turns (WP_TURN_MODE 1); how
+each default was chosen and what it gives is in docs/guidance.md ("Defaults", "Guidance for any mission").
+PAPER_LAW_PARAMS selects the paper's law alone, whose integral must hold the whole crab.
 """
 from __future__ import annotations
 
@@ -78,7 +78,7 @@ PARAM_TABLE: tuple = (
     ParamDef("FS_TIMEOUT_MS", "ms", 200, 60000, 1500, "nav-input silence before the executive's failsafe",
              integer=True),
     # guidance for any mission (docs/guidance.md, "Line of sight" and "Turns"); appended, table order is the index
-    ParamDef("GUID_LAW", "enum", 0, 3, GUID_LAW_ILOS,
+    ParamDef("GUID_LAW", "enum", 0, 3, GUID_LAW_RATE,
              "heading law: 0 paper multi-mode, 1 ILOS, 2 ALOS, 3 closing rate",
              integer=True),
     ParamDef("GUID_LOS_LA_M", "m", 2.0, 200.0, 20.0, "LOS look-ahead distance Delta"),
@@ -135,7 +135,7 @@ PARAM_TABLE: tuple = (
              integer=True),
     # heading in strong currents (docs/guidance.md, "Line of sight"): observer fast start, closing-rate law
     ParamDef("GUID_CUR_TAU0_S", "s", 0.5, 600.0, 1.0, "current observer's first time constant (fast start)"),
-    ParamDef("GUID_CR_T_S", "s", 2.0, 120.0, 10.0, "closing-rate law: time constant of the track closing"),
+    ParamDef("GUID_CR_T_S", "s", 2.0, 120.0, 9.0, "closing-rate law: time constant of the track closing"),
     ParamDef("GUID_CR_LIM_DEG", "deg", 5.0, 90.0, 45.0, "closing-rate law: closing angle beyond the crab"),
     ParamDef("GUID_CR_VMIN", "m/s", -2.0, 2.0, 0.2, "closing-rate law: least progress along the track"),
 )
