@@ -137,7 +137,7 @@ PARAM_TABLE: tuple = (
     ParamDef("GUID_CUR_TAU0_S", "s", 0.5, 600.0, 1.0, "current observer's first time constant (fast start)"),
     ParamDef("GUID_CR_T_S", "s", 2.0, 120.0, 9.0, "closing-rate law: time constant of the track closing"),
     ParamDef("GUID_CR_LIM_DEG", "deg", 5.0, 90.0, 45.0, "closing-rate law: closing angle beyond the crab"),
-    ParamDef("GUID_CR_VMIN", "m/s", -2.0, 2.0, 0.2, "closing-rate law: least progress along the track"),
+    ParamDef("GUID_CR_VMIN", "m/s", -2.0, 2.0, 0.0, "closing-rate law: least progress along the track"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs
