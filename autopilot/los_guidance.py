@@ -1,5 +1,6 @@
-"""Line-of-sight heading guidance about the course over the ground (ILOS and ALOS), an alternative to the
-paper's multi-mode law (autopilot/guidance.py), selected by GUID_LAW (docs/guidance.md, "Line of sight").
+"""Heading laws for strong currents, alternatives to the paper's multi-mode law (autopilot/guidance.py) selected by
+GUID_LAW (docs/guidance.md, "Heading laws for strong currents"): line of sight about the course over the ground
+(ILOS, ALOS) and the closing-rate law (the default).
 
 The closing angle is a COURSE angle, bounded, and the heading that realises it in the estimated current is
 computed for that course (not for the track), so the vehicle keeps moving along the track while it closes:
@@ -18,7 +19,8 @@ d1' = -d1 / T, bounded by how far beyond the crab it may go and by a floor on th
 
     s_c    = -(c . r) / U,  crab = asin(s_c)                              (the track's crab, as the paper law's)
     psi'   = d1 / (T U cos(crab))                                         (1/cos by its series in s_c^2)
-    psi'  in [-L, L]  and  |crab - psi'| <= A,  cos A = (v_min - c . t) / U    (A by asin, <= 90 deg)
+    psi'  in [-L, L]  and  |crab - psi'| <= A,  cos A = (v_min - c . t) / U    (A = 90 deg - asin(.), in
+                                                                  [45.6, 90] deg: asin's argument <= 0.7)
     psi_com = psi0 + crab - psi'
 
 Near the track d1' = U sin(crab - psi') + c . r = -U cos(crab) psi' = -d1 / T whatever the current: LOS with a
@@ -28,8 +30,8 @@ default), but never so far that the progress U cos(heading offset) + c . t drops
 across the track the fastest closing is almost square to it; with a head current that would go backwards).
 
 d1 is the cross-track error (m, + right), Delta the look-ahead distance, t and r the leg's horizontal unit
-vectors, c the observer's current estimate, U the leg's speed command through the water. The law returns
-psi' = chi' - crab' so that psi_com = psi0 - psi' as for the paper's law (frame.py adds no crab of its own).
+vectors, c the observer's current estimate, U the leg's speed command through the water. The LOS laws return
+chi' - crab' and the closing-rate law psi' - crab, so that psi_com = psi0 - (that) in both.
 
 Per frame: multiply, add, compare; atan by the odd polynomial of Abramowitz and Stegun 4.4.49 on [-1, 1]
 (|error| <= 1e-5 rad), so chi_max <= 45 deg; sin/cos/asin by the polynomials of arith.py. 1/Delta, tan(chi_max)
