@@ -221,6 +221,22 @@ class SimServer:
             pitch_rad=nav.pitch_rad, heading_rad=nav.heading_rad, u_water_m_s=nav.u_m_s, v_water_m_s=nav.v_m_s,
             w_water_m_s=nav.w_m_s, p_rad_s=nav.p_rad_s, q_rad_s=nav.q_rad_s, r_rad_s=nav.r_rad_s)
 
+    def send_samples(self) -> None:
+        """Real-time sensor mode: the sensor messages due at this step, now (nothing when none is due)."""
+        if not self._sensor_out:
+            return
+        msgs, self._sensor_out = self._sensor_out, []
+        p0 = self.perf_ns()
+        for msg in msgs:
+            self.endpoint.send(msg)
+        self.counters.sample_sends += 1
+        self.busy_ns["send"] += self.perf_ns() - p0
+
+    def drop_samples(self) -> None:
+        """Real-time sensor mode, muted: the samples due now are lost (counted)."""
+        self.counters.samples_muted += len(self._sensor_out)
+        self._sensor_out = []
+
     def resend_messages(self, msgs) -> tuple:
         """What a lockstep re-send repeats: everything (navigation solution), or only the boundary in
         sensor mode (the samples are not sent twice)."""

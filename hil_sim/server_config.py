@@ -54,7 +54,7 @@ class ServerConfig:
     mute_for_s: float = 0.0                  # for this long: simulated s in real time, wall s in lockstep
     session: int | None = None               # None = a random session number (contract §9)
     scaling: ActuatorScaling = DEFAULT_SCALING
-    sensors: SensorSpec | None = None        # sensor mode (lockstep): samples instead of the navigation solution
+    sensors: SensorSpec | None = None        # sensor mode: samples instead of the navigation solution
     sensor_seed: int = 1
     withhold_fixes_s: tuple[float, float] | None = None
 
@@ -103,4 +103,6 @@ class ServerCounters:
     autopilot_appearances: int = 0
     heartbeats_sent: int = 0
     states_sent: int = 0
+    sample_sends: int = 0        # real-time sensor mode: steps at which sensor messages went out
+    samples_muted: int = 0       # real-time sensor mode: sensor messages lost while muted
     other_messages: Counter = field(default_factory=Counter)

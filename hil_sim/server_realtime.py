@@ -15,10 +15,15 @@ plant's time. The control latency of each answer (its arrival - the wall time it
 is recorded. COMMAND_HOLD: the last applied command is held for at most command_hold_us after the last
 valid answer (or after the loop started), then planes neutral + propeller stopped until a valid answer
 arrives; both events are counted and logged.
+
+Sensor mode (docs/hil-interface.md §17.4): each sensor sample goes out at the step it falls due (the
+step's deadline is its time on the wall), a USBL fix at its measurement time + latency with the measurement
+stamp; at every 500 ms of simulated time the boundary marker (and HIL_STATE_QUATERNION) follow the step's
+samples. The messages are those of lockstep; only when they leave differs. Samples due while muted are lost.
 """
 from __future__ import annotations
 
-from hil_sim.server_config import SIM_DT_NS
+from hil_sim.server_config import SIM_DT_NS, STEPS_PER_FRAME
 
 SPIN_NS = 300_000
 # Stalls of the machine up to this long are caught up (at most 100 steps back to back, ~5 ms of compute);
@@ -63,7 +68,16 @@ def run_realtime(server) -> str:
             reason = "mission_complete"
             break
         muted = server.muted_at(server.snap.t_us)
-        if not muted:
+        if server.suite is not None:
+            if muted:
+                server.drop_samples()
+            elif k % STEPS_PER_FRAME == 0:
+                server.send(server.state_messages(server.snap))
+            else:
+                server.send_samples()
+            if not muted:
+                server.heartbeat_if_due(now)
+        elif not muted:
             if k % server.steps_per_sample == 0:
                 server.send(server.state_messages(server.snap))
             server.heartbeat_if_due(now)

@@ -81,6 +81,7 @@ class EdgeCounters:
     frames_answered: int = 0
     duplicates_answered: int = 0
     samples_not_due: int = 0
+    boundaries: int = 0          # sensor mode, real time: boundary markers (stream and clock, no frame)
     streams: int = 0
     new_streams: int = 0
     answers_sent: int = 0
@@ -156,17 +157,24 @@ class HilEdge:
         self._event(event, **details)
 
     # ---- the task table (Firmware's bodies + the edge's I/O rows) -----------------------------------
-    def base_table(self, latch: Task) -> tuple[Task, ...]:
-        """latch (given) -> guidance -> control (both timed) -> write_outputs -> telemetry (slack)."""
+    def base_table(self, latch: Task, navigation=None) -> tuple[Task, ...]:
+        """[navigation] -> latch (given) -> guidance -> control (both timed) -> write_outputs -> telemetry
+        (slack). navigation: the navigation row's body; by default the Firmware's own when it navigates.
+        The rows call the Firmware in force when they run (a new stream may rebuild it)."""
         fw = self.firmware
-        nav = (Task("navigation", 1, BUDGET_NAV_US, fw.navigation_task),) if fw.navigation else ()
+        if navigation is None and fw.navigation:
+            navigation = fw.navigation_task
+        nav = (Task("navigation", 1, BUDGET_NAV_US, navigation),) if navigation is not None else ()
         return nav + (
             latch,
             Task("guidance", 1, BUDGET_GUIDANCE_US, self._timed_guidance),
             Task("control", 1, BUDGET_CONTROL_US, self._timed_control),
-            Task("write_outputs", 1, BUDGET_WRITE_US, fw.write_outputs),
+            Task("write_outputs", 1, BUDGET_WRITE_US, self._write_outputs),
             Task("telemetry", 1, BUDGET_TELEMETRY_US, self._telemetry, slack=True),
         )
+
+    def _write_outputs(self, frame: int, release_ns: int) -> None:
+        self.firmware.write_outputs(frame, release_ns)
 
     def _timed_guidance(self, frame: int, release_ns: int) -> None:
         p0 = self._perf_ns()

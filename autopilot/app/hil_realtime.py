@@ -14,6 +14,15 @@ runs here, slack). Link loss: Firmware fails safe at the first release at which 
 older than FS_TIMEOUT_MS (so within the timeout + one frame) and keeps sending neutral / stopped answers
 with the last valid stamp; the edge reports each change.
 
+Sensor mode (docs/hil-interface.md §17.4): the simulator sends each sample as it falls due and a boundary
+marker every 500 ms of its time (the stream's session and a clock reference; it runs no frame here). Each
+drain restamps the decoded samples onto the local clock (autopilot/app/stamp_map.py: offset = the recent
+minimum of receive time - stamp) and offers them to the Firmware at once (`offer_samples`); the
+`navigation` task at the head of each frame drains once more and runs the filter over what has arrived,
+then the estimate at the frame's release is the frame's input. The answer's time_usec is that release on
+the simulator's clock (the time of the state the frame flew on, as in §10.1). Link loss: the filter's
+AHRS_LOST after NAV_SENS_TOUT_S (1.5 s, the contract's FS_TIMEOUT) takes the failsafe.
+
 Ground station (gcs=GcsBridge): DrainingWallClock waits on both links and polls the ground station as
 its input arrives (so a mission upload is not paced at one item per frame); the latch task commits the
 prepared changes before latching; a slack task `gcs` sends the frame's events and telemetry at the
@@ -24,9 +33,11 @@ from __future__ import annotations
 import dataclasses
 
 from autopilot.app.hil_adapter import BoundaryStamp, HilEdge
+from autopilot.app.stamp_map import StampMap
 from firmware_iface.platform.link_wait import wait_readable_any
 from autopilot.executive import Executive, Task
 from autopilot.firmware import BUDGET_HOUSEKEEPING_US
+from autopilot.nav.samples import FixSample
 
 # Drains a link whose sleep-time draining missed the last samples; covers decoding a burst.
 BUDGET_DRAIN_LATCH_US = 2_000
@@ -78,12 +89,18 @@ class RealtimeEdge(HilEdge):
         self.gc_guard = gc_guard
         self._pending_stamp_us: int | None = None
         self._latched_stamp_us: int | None = None
+        self.stamps = StampMap()
+        self._last_local_us: dict = {}       # per sample type: the newest local stamp offered
+        self.samples_offered = 0
+        self.samples_restamp_clamped = 0
         self.clock = DrainingWallClock(wall, endpoint.link, self.drain, self.gcs)
         self.executive = Executive(self._table(), self.clock, self.clock,
                                    period_ns=cfg.frame_period_us * 1000)
 
     def _table(self) -> tuple[Task, ...]:
-        rows = self.base_table(Task("latch_inputs", 1, BUDGET_DRAIN_LATCH_US, self._drain_and_latch))
+        # The navigation row is always there: the stream decides whether the Firmware navigates.
+        rows = self.base_table(Task("latch_inputs", 1, BUDGET_DRAIN_LATCH_US, self._drain_and_latch),
+                               navigation=self._navigate)
         if self.gcs is not None:
             rows += (Task("gcs", 1, BUDGET_GCS_US, self._gcs_task, slack=True),)
         return rows + (
@@ -92,8 +109,9 @@ class RealtimeEdge(HilEdge):
         )
 
     def handle_sample(self, nav, rx_ns: int) -> None:
-        if isinstance(nav, BoundaryStamp):   # sensor mode is lockstep only in this version: nothing to fly on
-            self.counters.samples_not_due += 1
+        if isinstance(nav, BoundaryStamp):   # sensor mode: the stream's marker and a clock reference
+            self.counters.boundaries += 1
+            self.stamps.observe(nav.t_us, rx_ns // 1000)
             return
         self.firmware.offer_input(dataclasses.replace(nav, t_us=rx_ns // 1000))
         self._pending_stamp_us = nav.t_us
@@ -101,6 +119,43 @@ class RealtimeEdge(HilEdge):
     def on_new_stream(self) -> None:
         self._pending_stamp_us = None
         self._latched_stamp_us = None
+        self.stamps.reset()
+        self._last_local_us = {}
+
+    def drain(self) -> None:
+        """Read the link; in sensor mode offer the decoded samples to the Firmware at once, restamped."""
+        super().drain()
+        if self._sensor_buffer and self.firmware.navigation:
+            self._offer_samples(self.wall.now_ns() // 1000)
+
+    def _offer_samples(self, rx_us: int) -> None:
+        samples = self.take_sensor_samples()
+        stamps = self.stamps
+        for s in samples:
+            if type(s) is not FixSample:
+                stamps.observe(s.t_us, rx_us)
+        last = self._last_local_us
+        out = []
+        for s in samples:
+            kind = type(s)
+            t = stamps.to_local_us(s.t_us)
+            # The offset may drop by a fraction of a millisecond: never offer a stream's samples backwards.
+            if kind is not FixSample and t < last.get(kind, t):
+                t = last[kind]
+                self.samples_restamp_clamped += 1
+            last[kind] = t
+            out.append(dataclasses.replace(s, t_us=t))
+        self.samples_offered += len(out)
+        self.firmware.offer_samples(out)
+
+    def _navigate(self, frame: int, release_ns: int) -> None:
+        """Sensor mode: the filter over the samples that have arrived, its estimate at the release."""
+        fw = self.firmware
+        if not fw.navigation:
+            return
+        self.drain()
+        self.stamps.roll()
+        fw.navigation_task(frame, release_ns)
 
     def _drain_and_latch(self, frame: int, release_ns: int) -> None:
         self.drain()
@@ -110,6 +165,8 @@ class RealtimeEdge(HilEdge):
         self._latched_stamp_us = self._pending_stamp_us
 
     def answer_stamp_us(self, firmware_t_us: int) -> int:
+        if self.firmware.navigation:         # the estimate's (local) time on the simulator's clock
+            return self.stamps.to_simulator_us(firmware_t_us)
         # Before any sample in this stream there is nothing to answer; 0 is a harmless stamp.
         return self._latched_stamp_us if self._latched_stamp_us is not None else 0
 
@@ -173,6 +230,10 @@ class RealtimeEdge(HilEdge):
     def stats(self) -> dict:
         out = super().stats()
         out["executive"] = self.executive.stats_snapshot()
+        if out["navigation"] is not None:
+            out["navigation"]["realtime"] = {
+                "samples_offered": self.samples_offered, "restamp_clamped": self.samples_restamp_clamped,
+                "clock_offset_us": self.stamps.offset_us, "offset_observations": self.stamps.observations}
         if self.gc_guard is not None:
             out["gc"] = self.gc_guard.stats()
         return out

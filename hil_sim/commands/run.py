@@ -186,8 +186,6 @@ def run(args: argparse.Namespace) -> int:
 
     if args.realtime and args.link == "inproc":
         raise CommandLineError("--realtime needs --link udp or pty (the in-process loop runs in simulated time)")
-    if args.realtime and args.sensors not in (None, "ideal"):
-        raise CommandLineError("--sensors needs lockstep (real-time sensor mode is not written in this version)")
     if args.fault and args.link == "inproc":
         raise CommandLineError("--fault needs --link udp or pty (the in-process loop has no link)")
     if args.fault:

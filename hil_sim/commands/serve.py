@@ -64,7 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
         unit = help_text.rsplit("(", 1)[1].rstrip(")").replace("/", "_").upper()
         p.add_argument(option, type=float, default=0.0, metavar=unit, help=help_text + " (default 0: off)")
     p.add_argument("--sensors", metavar="PRESET|FILE",
-                   help="lockstep: send sensor samples (survey, mems, a .toml file; docs/sensors.md) instead of the "
+                   help="send sensor samples (survey, mems, a .toml file; docs/sensors.md) instead of the "
                         "navigation solution (ideal, the default unless the scenario has [sensors])")
     p.add_argument("--sensor-seed", type=int, metavar="N", help="seed of the sensor models (default: the scenario's)")
     p.add_argument("--withhold-fixes", metavar="START_S,DURATION_S",
@@ -114,8 +114,6 @@ def build_config(args):
         spec, sensor_seed, withhold = sensor_options(args, scenario)
     except SensorSpecError as exc:
         raise CommandLineError(str(exc)) from exc
-    if spec is not None and not args.lockstep:
-        raise CommandLineError("--sensors needs --lockstep in this version (real-time sensor mode is not written)")
     try:
         noise = SensorNoise(seed=args.noise_seed, **noise_values)
         for option, value in (("--lockstep-resend-ms", args.lockstep_resend_ms),
