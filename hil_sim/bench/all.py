@@ -61,6 +61,13 @@ def _timing_figures(r: dict) -> list[tuple[str, str, str]]:
                 label += " / max in the 2 Hz loop"
                 value += f" / {in_loop['max']:.1f}"
             rows.append((label, value, bar))
+    for arith, c in (r.get("frame_compute_with_nav_us") or {}).items():
+        if isinstance(c, dict) and "p99" in c:
+            bar = (f"p99 ≤ {bars['frame_compute_nav_float_p99_us_limit']:.0f} µs: "
+                   f"{_bar(bars['frame_compute_nav_float_p99_ok'])}" if arith == "float" else "")
+            rows.append((f"frame + navigation, {arith} (µs): p50 / p99 / max over {c['frames']} frames of a "
+                         f"mems flight ({c['samples_per_frame']:.1f} samples each)",
+                         f"{c['p50']:.1f} / {c['p99']:.1f} / {c['max']:.1f}", bar))
     cyclic = r.get("cyclictest") or {}
     if isinstance(cyclic.get("latency_us"), dict):
         lat = cyclic["latency_us"]

@@ -2,7 +2,8 @@
 
 Runs the autopilot's task table (latch, frame = guidance + control, write, telemetry and
 housekeeping in the slack) for --seconds at --rate-hz with the real-time settings applied, then
-times the control frame alone in float and in fixed-point arithmetic, then (if installed) runs
+times the control frame alone in float and in fixed-point arithmetic, then the navigation task with the
+frame over a recorded mems flight (hil_sim/bench/timing_nav.py; --nav-frames), then (if installed) runs
 cyclictest for the same time as the operating system's floor. A stall witness on the other CPU
 tells which late frames fell into a machine-wide stop (reported beside the raw figures). --load
 keeps every core busy with one spinning process for all of it. Prints the figures, or one JSON
@@ -63,6 +64,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="spin the last N µs before a release instead of sleeping (default %(default)s)")
     parser.add_argument("--compute-calls", type=int, default=2000,
                         help="calls of the control frame timed per arithmetic (default %(default)s)")
+    parser.add_argument("--nav-frames", type=int, default=600,
+                        help="frames of the recorded mems flight timed with the navigation task, per "
+                             "arithmetic (default %(default)s = 5 min; 0 skips it)")
     parser.add_argument("--no-cyclictest", action="store_true", help="skip the cyclictest floor")
     parser.add_argument("--no-witness", action="store_true",
                         help="do not run the stall witness on another CPU")
@@ -96,6 +100,28 @@ def _time_frame(frame, calls: int, perf_ns) -> dict:
     samples.sort()
     rank = lambda f: samples[max(0, -(-(round(f * 1_000_000) * calls) // 1_000_000) - 1)]  # noqa: E731
     return {"p50": rank(0.5) / 1000, "p99": rank(0.99) / 1000, "max": samples[-1] / 1000, "calls": calls}
+
+
+def _record_nav(frames: int):
+    """The recorded mems flight's sample batches (timing_nav.record_batches), a reason string, or None (0)."""
+    if frames == 0:
+        return None
+    try:
+        from hil_sim.bench.timing_nav import record_batches
+        return record_batches(frames)
+    except Exception as exc:  # report any failure of the other modules as a reason, never a number
+        return f"recording the mems flight failed: {type(exc).__name__}: {exc}"
+
+
+def _time_nav(recorded, perf_ns) -> dict:
+    """Per arithmetic: navigation + frame per frame (timing_nav.time_with_navigation), or why not."""
+    if recorded is None:
+        return {"skipped": "--nav-frames 0"}
+    if isinstance(recorded, str):
+        return {"unavailable": recorded}
+    from hil_sim.bench.timing_nav import time_with_navigation
+    batches, build = recorded
+    return {arith: time_with_navigation(batches, build, arith, perf_ns) for arith in ("float", "fixed")}
 
 
 def _build_table(executive_ref: list, frame, gc_guard: GcGuard) -> list[Task]:
@@ -144,6 +170,8 @@ def measure(args: argparse.Namespace) -> dict:
         raise CommandLineError(f"--spin-us must be in 0..50000, got {args.spin_us}")
     if not 1 <= args.compute_calls <= 1_000_000:
         raise CommandLineError(f"--compute-calls must be in 1..1000000, got {args.compute_calls}")
+    if not 0 <= args.nav_frames <= 100_000:
+        raise CommandLineError(f"--nav-frames must be in 0..100000, got {args.nav_frames}")
     if not 100 <= args.cyclictest_interval_us <= 1_000_000:
         raise CommandLineError("--cyclictest-interval-us must be in 100..1000000")
     witness_cpus = [c for c in cpus if c != cpu]
@@ -151,6 +179,7 @@ def measure(args: argparse.Namespace) -> dict:
     bar_us = JITTER_P99_BAR_US[loaded]
 
     frames = {arith: _load_frame(arith) for arith in ("float", "fixed")}
+    nav_batches = _record_nav(args.nav_frames)
     clock = WallClock(spin_ns=args.spin_us * 1000)
     gc_guard = GcGuard(perf_ns=clock.perf_ns)
     executive_ref: list = [None]
@@ -182,6 +211,7 @@ def measure(args: argparse.Namespace) -> dict:
             for arith, frame in frames.items():
                 compute[arith] = _time_frame(frame, args.compute_calls, clock.perf_ns) \
                     if isinstance(frame, tuple) else None
+            with_nav = _time_nav(nav_batches, clock.perf_ns)
         floor = {"available": False, "reason": "skipped (--no-cyclictest)"} if args.no_cyclictest \
             else run_cyclictest(args.seconds, priority=None if args.no_realtime else RT_PRIORITY,
                                 cpu=cpu, interval_us=args.cyclictest_interval_us)
@@ -225,6 +255,7 @@ def measure(args: argparse.Namespace) -> dict:
             arith: compute[arith] if compute[arith] is not None else {"unavailable": frames[arith]}
             for arith in ("float", "fixed")
         },
+        "frame_compute_with_nav_us": with_nav,
         "executive": snap,
         "stalls": stalls,
         "cyclictest": floor,
@@ -235,6 +266,9 @@ def measure(args: argparse.Namespace) -> dict:
             "frame_compute_float_max_us_limit": FRAME_COMPUTE_BAR_US,
             "frame_compute_float_ok": None if float_compute is None
             else max(float_compute["max"], float_compute["in_loop"]["max"]) <= FRAME_COMPUTE_BAR_US,
+            "frame_compute_nav_float_p99_us_limit": FRAME_COMPUTE_BAR_US,
+            "frame_compute_nav_float_p99_ok": None if "p99" not in with_nav.get("float", {})
+            else with_nav["float"]["p99"] <= FRAME_COMPUTE_BAR_US,
         },
     }
 
@@ -282,6 +316,15 @@ def _print_text(r: dict) -> None:
                 print(f"  frame compute ({arith:5s}) p50 {c['in_loop']['p50']:9.1f} µs   "
                       f"{'':16s}max {c['in_loop']['max']:9.1f} µs   ({c['in_loop']['runs']} frames "
                       "in the loop, cold caches)")
+    nav = r["frame_compute_with_nav_us"]
+    if "float" not in nav:
+        print(f"  frame compute with navigation: {nav.get('skipped') or nav.get('unavailable')}")
+    for arith in ("float", "fixed") if "float" in nav else ():
+        c = nav[arith]
+        n = c["navigation_only"]
+        print(f"  frame + navigation ({arith:5s}) p50 {c['p50']:9.1f} µs   p99 {c['p99']:9.1f} µs   "
+              f"max {c['max']:9.1f} µs   ({c['frames']} frames of a mems flight, {c['samples_per_frame']:.1f} "
+              f"samples each; the filter alone p50 {n['p50']:.1f} / p99 {n['p99']:.1f} µs)")
     ct = r["cyclictest"]
     if not ct["available"]:
         print(f"  cyclictest (OS floor): {ct['reason']}")
@@ -298,6 +341,9 @@ def _print_text(r: dict) -> None:
           f" zero overruns: {'met' if b['zero_overruns'] else 'NOT met'};"
           f" frame compute (float) max <= {b['frame_compute_float_max_us_limit']:g} µs (both ways): "
           f"{'unavailable' if compute_ok is None else 'met' if compute_ok else 'NOT met'}")
+    nav_ok = b["frame_compute_nav_float_p99_ok"]
+    print(f"        frame + navigation (float) p99 <= {b['frame_compute_nav_float_p99_us_limit']:g} µs: "
+          f"{'unavailable' if nav_ok is None else 'met' if nav_ok else 'NOT met'}")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -21,7 +21,7 @@ def _bench(*args):
 @pytest.mark.slow
 def test_the_json_output_has_every_figure_the_bench_promises():
     done = _bench("--seconds", "1", "--rate-hz", "20", "--json", "--no-cyclictest",
-                  "--compute-calls", "20")
+                  "--compute-calls", "20", "--nav-frames", "20")
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout)
     assert result["frames"] >= 15
@@ -38,15 +38,21 @@ def test_the_json_output_has_every_figure_the_bench_promises():
     assert result["cyclictest"] == {"available": False, "reason": "skipped (--no-cyclictest)"}
     assert set(result["executive"]["tasks"]) == {"latch", "frame", "write", "telemetry", "housekeeping"}
     assert result["bars"]["jitter_p99_us_limit"] == 200.0
+    for arith in ("float", "fixed"):
+        nav = result["frame_compute_with_nav_us"][arith]
+        assert nav["frames"] == 20 and nav["laws_ran"] == 20 and 0 < nav["p50"] <= nav["p99"] <= nav["max"]
+        assert 0 < nav["navigation_only"]["p50"] <= nav["p50"]
+    assert result["bars"]["frame_compute_nav_float_p99_ok"] in (True, False)
 
 
 @pytest.mark.slow
 def test_the_text_output_names_each_figure():
     done = _bench("--seconds", "0.5", "--rate-hz", "10", "--no-cyclictest", "--compute-calls", "5",
-                  "--no-realtime")
+                  "--no-realtime", "--nav-frames", "5")
     assert done.returncode == 0, done.stderr
     for words in ("release jitter", "overruns", "skips", "frame compute (float)",
-                  "frame compute (fixed)", "cyclictest", "bars:"):
+                  "frame compute (fixed)", "frame + navigation (float)", "frame + navigation (fixed)",
+                  "cyclictest", "bars:"):
         assert words in done.stdout
 
 
@@ -56,6 +62,7 @@ def test_the_text_output_names_each_figure():
     (["--rate-hz", "-2"], "--rate-hz"),
     (["--rate-hz", "abc"], "--rate-hz"),
     (["--cpu", "999"], "--cpu 999"),
+    (["--nav-frames", "-1"], "--nav-frames"),
 ])
 def test_bad_options_are_refused_with_a_message_naming_them(args, message):
     done = _bench(*args)
