@@ -32,6 +32,7 @@ get a NAK at once (gcs_ftp); EXTENDED_SYS_STATE follows the reported mode.
 """
 from __future__ import annotations
 
+import math
 from collections import Counter, deque
 from collections.abc import Callable
 
@@ -48,6 +49,7 @@ from firmware_iface.gcs_common import (SEVERITY_CRITICAL, SEVERITY_INFO, SEVERIT
 from firmware_iface.gcs_mission import MISSION_MESSAGES, MissionConfig, MissionProtocol, MissionUpdate
 from firmware_iface.gcs_params import PARAM_MESSAGES, ParamConfig, ParamProtocol
 from firmware_iface.gcs_telemetry import (RATE_TABLE, RateScheduler, attitude_message, autopilot_version_message,
+                                          estimator_status_message,
                                           extended_sys_state_message, global_position_int_message,
                                           heartbeat_message, home_position_message,
                                           load_permille,
@@ -97,6 +99,8 @@ class GcsService:
         self._boot_us: int | None = None
         self._now_us = 0
         self._timing: dict | None = None
+        self._estimate: tuple = (None, math.nan)
+        self._fixes_rejected_reported: int | None = None
         self._chunk_id = 0
         self.counters: Counter = Counter()
         self.refused: Counter = Counter()         # link-level refusals (addressing, accept hook)
@@ -179,13 +183,17 @@ class GcsService:
         self._housekeeping(now_us)
         return len(messages)
 
-    def publish(self, now_us: int, nav, info, cmd, timing: dict | None = None) -> None:
+    def publish(self, now_us: int, nav, info, cmd, timing: dict | None = None, *, estimate=None,
+                depth_sigma_m: float = math.nan) -> None:
         """Telemetry of one frame at the table's rates. nav: NavInput or None (no stream yet); info:
         FrameInfo or None (failsafe frame); cmd: ActuatorCommand or None; timing: the executive's
-        stats_snapshot() or None. Messages that need a missing record are skipped, not sent stale."""
+        stats_snapshot() or None; estimate: the navigation filter's NavEstimate (None without a filter)
+        and depth_sigma_m its depth one-sigma, for ESTIMATOR_STATUS. Messages that need a missing record
+        are skipped, not sent stale."""
         self._clock(now_us)
         if timing is not None:
             self._timing = timing
+        self._estimate = (estimate, depth_sigma_m)
         if info is not None and self._mode != AutopilotMode.HOLD:   # in HOLD the frames fly the hold track
             self._emit(self.missions.observe_progress(info.leg_index, info.mission_complete))
         t_ms = time_boot_ms(now_us, self._boot_us)
@@ -347,6 +355,8 @@ class GcsService:
     def _frame_message(self, name: str, t_ms: int, nav, info, cmd) -> list:
         if name == "EXECUTIVE_TIMING":
             return timing_messages(t_ms, self._timing) if self._timing is not None else []
+        if name == "ESTIMATOR_STATUS":
+            return self._estimator_status()
         if nav is None:
             return []
         if name == "ATTITUDE":
@@ -360,6 +370,15 @@ class GcsService:
         if name == "NAV_CONTROLLER_OUTPUT":
             return [] if info is None else [nav_controller_output_message(nav, info, self._target(info))]
         raise KeyError(f"no builder for telemetry row {name!r}")
+
+    def _estimator_status(self) -> list:
+        estimate, depth_sigma_m = self._estimate
+        if estimate is None:
+            return []
+        last = self._fixes_rejected_reported
+        self._fixes_rejected_reported = estimate.fixes_rejected
+        glitch = last is not None and estimate.fixes_rejected > last
+        return [estimator_status_message(self._now_us - self._boot_us, estimate, depth_sigma_m, glitch)]
 
     def _target(self, info):
         mission = self._flying

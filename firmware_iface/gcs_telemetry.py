@@ -18,6 +18,11 @@ and the executive's stats_snapshot() and return pymavlink messages. Field conven
   healthy unless in failsafe; load = the executive's median frame compute / period (permille); no battery
   (voltage UINT16_MAX, current -1, remaining -1); drop_rate_comm and errors_comm from the GCS link's
   counters; errors_count1 = inputs refused by the GCS protocols (saturated at 65535).
+- ESTIMATOR_STATUS (only while the navigation filter runs, sensor mode): flags from the filter's health
+  flags (estimator_flags below), pos_horiz_accuracy = sqrt(2 P) m with P the filter's per-axis position
+  variance (the horizontal one-sigma radius, as PX4's eph; frames.csv nav_pos_sigma_m is sqrt(P)),
+  pos_vert_accuracy = the depth filter's one-sigma m; the test ratios are not reported (0: the estimate
+  record carries no innovations); time_usec = µs since the service started.
 - Executive timing as NAMED_VALUE_FLOAT (µs): EX_JIT_P50, EX_JIT_P99, EX_JIT_MAX (release jitter),
   EX_CPU_P50, EX_CPU_MAX (frame compute); NAMED_VALUE_INT: EX_FRAMES, EX_OVERRUN, EX_SKIPS.
 Integer fields are rounded and saturated to their wire type (a non-finite input gives the field's
@@ -36,6 +41,7 @@ from dataclasses import dataclass
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.geo import GeoOrigin, ned_to_geodetic
+from autopilot.nav.health import AHRS_LOST, DEPTH_LOST, DIVERGED, DVL_LOST, FIX_LOST, NOT_READY
 from firmware_iface.hil_commands import AutopilotMode, autopilot_heartbeat
 
 INT16 = (-32768, 32767)
@@ -65,6 +71,8 @@ RATE_TABLE = (
     TelemetryRate("NAV_CONTROLLER_OUTPUT", 500_000, "every frame: d1, d2, psi_com, psi0, wp_dist", per_frame=True),
     TelemetryRate("MISSION_CURRENT", 1_000_000, "and at once when the current item changes"),
     TelemetryRate("EXECUTIVE_TIMING", 1_000_000, "NAMED_VALUE_FLOAT / _INT EX_*", per_frame=True),
+    TelemetryRate("ESTIMATOR_STATUS", 1_000_000, "navigation health and accuracy, while the filter runs",
+                  per_frame=True),
     TelemetryRate("HOME_POSITION", 5_000_000, "so a ground station plans about the vehicle's home"),
     TelemetryRate("EXTENDED_SYS_STATE", 1_000_000, "landed_state (MAVSDK's in_air); and at once on a mode change"),
 )
@@ -235,6 +243,42 @@ def home_position_message(home: GeoOrigin, t_us: int):
         latitude=_sat_int(home.lat_deg * 1e7, INT32, 0), longitude=_sat_int(home.lon_deg * 1e7, INT32, 0),
         altitude=_sat_int(home.alt_m * 1000.0, INT32, 0), x=0.0, y=0.0, z=0.0, q=[1.0, 0.0, 0.0, 0.0],
         approach_x=0.0, approach_y=0.0, approach_z=0.0, time_usec=max(0, t_us))
+
+
+def estimator_flags(nav_flags: int, fix_rejected: bool = False) -> int:
+    """ESTIMATOR_STATUS_FLAGS from the filter's health flags (autopilot/nav/health.py): none before the
+    filter is ready; attitude unless AHRS_LOST; horizontal and vertical velocity unless DVL_LOST or
+    AHRS_LOST (the DVL measures in the body frame); relative horizontal position (and its prediction)
+    while the velocity is good and the position has not DIVERGED; absolute as well unless FIX_LOST;
+    vertical position unless DEPTH_LOST; GPS_GLITCH when a position fix was refused since the last report."""
+    if nav_flags & NOT_READY:
+        return 0
+    out = 0
+    if not nav_flags & AHRS_LOST:
+        out |= mavlink.ESTIMATOR_ATTITUDE
+    velocity = not nav_flags & (DVL_LOST | AHRS_LOST)
+    if velocity:
+        out |= mavlink.ESTIMATOR_VELOCITY_HORIZ | mavlink.ESTIMATOR_VELOCITY_VERT
+    if velocity and not nav_flags & DIVERGED:
+        out |= mavlink.ESTIMATOR_POS_HORIZ_REL | mavlink.ESTIMATOR_PRED_POS_HORIZ_REL
+        if not nav_flags & FIX_LOST:
+            out |= mavlink.ESTIMATOR_POS_HORIZ_ABS | mavlink.ESTIMATOR_PRED_POS_HORIZ_ABS
+    if not nav_flags & DEPTH_LOST:
+        out |= mavlink.ESTIMATOR_POS_VERT_ABS
+    if fix_rejected:
+        out |= mavlink.ESTIMATOR_GPS_GLITCH
+    return out
+
+
+def estimator_status_message(t_us: int, estimate, depth_sigma_m: float, fix_rejected: bool = False):
+    """ESTIMATOR_STATUS from a NavEstimate (autopilot/nav/estimate.py) and the depth filter's one-sigma
+    (see the module docstring); a non-finite accuracy goes out as NaN."""
+    var = estimate.pos_var_m2
+    horiz = math.sqrt(2.0 * var) if math.isfinite(var) and var >= 0 else math.nan
+    return mavlink.MAVLink_estimator_status_message(
+        time_usec=max(0, int(t_us)), flags=estimator_flags(int(estimate.flags), fix_rejected),
+        vel_ratio=0.0, pos_horiz_ratio=0.0, pos_vert_ratio=0.0, mag_ratio=0.0, hagl_ratio=0.0, tas_ratio=0.0,
+        pos_horiz_accuracy=horiz, pos_vert_accuracy=depth_sigma_m if math.isfinite(depth_sigma_m) else math.nan)
 
 
 TIMING_FLOATS = (("EX_JIT_P50", "jitter_us", "p50"), ("EX_JIT_P99", "jitter_us", "p99"),

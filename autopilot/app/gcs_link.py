@@ -199,7 +199,11 @@ class GcsBridge:
         if self._timing_due_us is None or now_us >= self._timing_due_us:
             timing = edge.executive.stats_snapshot()
             self._timing_due_us = now_us + TIMING_PERIOD_US
-        svc.publish(now_us, fw.latched, info, fw.output, timing)
+        estimate, depth_sigma_m = (fw.nav_estimate, math.nan) if fw.navigation else (None, math.nan)
+        if estimate is not None:    # the depth filter's variance is normalised by the sensor's (docs/navigation.md)
+            pn = fw.cfg.ar.to_float(fw.nav_state.pn_depth)
+            depth_sigma_m = math.sqrt(max(0.0, pn)) * float(fw.cfg.params["NAV_DEP_SIG_M"])
+        svc.publish(now_us, fw.latched, info, fw.output, timing, estimate=estimate, depth_sigma_m=depth_sigma_m)
 
     def notify_state(self) -> None:
         """Failsafe and mode to the service (it reports changes only)."""

@@ -21,7 +21,7 @@ class GcsSession:
     `--gcs udpout:` to it; on exit waits for the run (its exception, if any, is raised)."""
 
     def __init__(self, out: Path, scenario: str = "paper", realtime: bool = False, duration_s=None,
-                 autopilot_args: tuple = (), param_overrides: tuple = ()) -> None:
+                 autopilot_args: tuple = (), param_overrides: tuple = (), sensors=None) -> None:
         self.out = Path(out)
         self.conn = gcs_connection("udpin:127.0.0.1:0")
         # A lockstep run streams a few thousand messages a second: room for a second or two of them.
@@ -35,7 +35,7 @@ class GcsSession:
         self._kwargs = dict(link="udp", out_dir=self.out, realtime=realtime, duration_s=duration_s,
                             autopilot_args=tuple(autopilot_args), gcs=self.url)
         self._scenario = scenario
-        self._setup = AutopilotSetup(param_overrides=tuple(param_overrides))
+        self._setup = AutopilotSetup(param_overrides=tuple(param_overrides), sensors=sensors)
         self._thread = threading.Thread(target=self._run, name="hil-run", daemon=True)
 
     def _record(self, _conn, msg) -> None:
