@@ -147,6 +147,20 @@ def vehicle_scaling(vehicle_ref: str):
     return scaling_from_limits(math.degrees(v.rudder_max_rad), math.degrees(v.stern_max_rad), v.rpm_max)
 
 
+def sensor_mode_streams(spec, frame_rate_hz: float, send_hil_state: bool) -> tuple:
+    """The streams of sensor mode (the same in lockstep and real time, docs/hil-interface.md §17.3): the
+    suite's samples at its rates (fixes: USBL plus GPS, as at the surface), the boundary marker and
+    HIL_STATE_QUATERNION per frame, answers and heartbeats."""
+    from firmware_iface.bandwidth import hil_streams
+    from firmware_iface.hil_sensors import sensor_streams
+
+    fix_hz = sum(1.0 / period for period in (spec.usbl_period_s, spec.gps_period_s) if period > 0)
+    samples = sensor_streams(ahrs_hz=spec.ahrs_rate_hz, dvl_hz=spec.dvl_rate_hz, depth_hz=spec.depth_rate_hz,
+                             fix_hz=fix_hz, frame_hz=frame_rate_hz)
+    return samples + hil_streams(state_rate_hz=0.0, global_rate_hz=frame_rate_hz if send_hil_state else 0.0,
+                                 control_rate_hz=frame_rate_hz)
+
+
 def check_serial_budget(url: str, config) -> str | None:
     """On a serial URL, refuse (CommandLineError) a stream configuration over the line's budget.
     Returns a one-line note of the budget, or None for a non-serial link."""
@@ -162,13 +176,16 @@ def check_serial_budget(url: str, config) -> str | None:
         return None
     frame_rate = 1e6 / CONTROL_PERIOD_US
     state_rate = frame_rate if config.lockstep else config.state_rate_hz
-    streams = hil_streams(state_rate_hz=state_rate, global_rate_hz=state_rate if config.send_hil_state else 0.0)
+    if config.sensors is not None:
+        streams = sensor_mode_streams(config.sensors, frame_rate, config.send_hil_state)
+    else:
+        streams = hil_streams(state_rate_hz=state_rate, global_rate_hz=state_rate if config.send_hil_state else 0.0)
     try:
         report = check_budget(streams, spec.baud)
     except BandwidthError as exc:
         raise CommandLineError(str(exc)) from exc
     note = f"serial budget at {spec.baud} baud: busiest direction {report.worst_fraction:.0%} of the line"
-    if config.lockstep:
+    if config.lockstep and config.sensors is None:
         limit = lockstep_speed_limit(spec.baud, with_global_state=config.send_hil_state)
         note += f"; lockstep on a real line of this rate runs at most {limit:.1f}x real time"
     return note
