@@ -75,3 +75,24 @@ def test_realtime_sensor_run_sends_samples_as_they_fall_due_and_navigates_like_l
     assert m_rt["horizontal_error_m"]["rms"] == pytest.approx(m_ls["horizontal_error_m"]["rms"], abs=0.15)
     assert m_rt["depth_error_m"]["rms"] == pytest.approx(m_ls["depth_error_m"]["rms"], abs=0.03)
     assert m_rt["heading_error_deg"]["rms"] == pytest.approx(m_ls["heading_error_deg"]["rms"], abs=0.1)
+
+
+def test_link_loss_in_realtime_sensor_mode_fails_safe_after_the_sensor_timeout_and_recovers(tmp_path):
+    scenario = dataclasses.replace(load_scenario("paper-current"), time_limit_s=8.0)
+    mute_at_s, mute_for_s = 2.0, 2.5
+    run_two_process(scenario, AutopilotSetup(sensors=SURVEY), link="udp", out_dir=tmp_path, realtime=True,
+                    scenario_ref="paper-current",
+                    sim_args=("--mute-at-s", str(mute_at_s), "--mute-for-s", str(mute_for_s)))
+    ap = json.loads((tmp_path / "autopilot_stats.json").read_text())
+    sim = json.loads((tmp_path / "sim_stats.json").read_text())
+    (mute_start,) = [e for e in sim["events"] if e["event"] == "mute_start"]
+    (mute_end,) = [e for e in sim["events"] if e["event"] == "mute_end"]
+    (enter,) = [e for e in ap["events"] if e["event"] == "failsafe_enter"]
+    (leave,) = [e for e in ap["events"] if e["event"] == "failsafe_exit"]
+    assert ap["failsafe"]["firmware_entries"] == 1 and ap["failsafe"]["firmware_exits"] == 1
+    assert sim["counters"]["samples_muted"] > 0
+    # no AHRS sample for NAV_SENS_TOUT_S (1.5 s) -> ahrs_lost at the next frame (CLOCK_MONOTONIC is system-wide)
+    engaged_after_s = (enter["wall_ns"] - mute_start["wall_ns"]) / 1e9
+    assert 1.5 - 0.06 <= engaged_after_s <= 1.5 + 0.5 + 0.3
+    left_after_s = (leave["wall_ns"] - mute_end["wall_ns"]) / 1e9
+    assert 0.0 <= left_after_s <= 0.5 + 0.3
