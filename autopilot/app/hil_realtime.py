@@ -129,11 +129,13 @@ class RealtimeEdge(HilEdge):
             self._offer_samples(self.wall.now_ns() // 1000)
 
     def _offer_samples(self, rx_us: int) -> None:
-        samples = self.take_sensor_samples()
         stamps = self.stamps
-        for s in samples:
+        for s in self._sensor_buffer:
             if type(s) is not FixSample:
                 stamps.observe(s.t_us, rx_us)
+        if stamps.offset_us is None:     # only fixes so far: kept until a sample sent when due maps the clock
+            return
+        samples = self.take_sensor_samples()
         last = self._last_local_us
         out = []
         for s in samples:
