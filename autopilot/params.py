@@ -132,6 +132,8 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_M_QD", "1/s^2", -10.0, 10.0, -0.1361040458, "pitch model: dq/dt per stern plane"),
     ParamDef("NAV_FS_MASK", "bits", 0, 31, 27, "health flags that take the failsafe (docs/navigation.md)",
              integer=True),
+    ParamDef("NAV_ATT_RW_FR", "-", 0.01, 1.0, 0.6,
+             "attitude filters: angle walk on the filtered rate, fraction of one gyro sample's"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from autopilot.arith import clamp
 from autopilot.nav.filter import NavParams, NavState
 from autopilot.nav.health import HealthParams, health_flags
 from autopilot.nav.scalar import seconds
@@ -48,11 +49,16 @@ def nav_output(p: NavParams, h: HealthParams, s: NavState, t_us: int):
         return None, None
     ar = p.ar
     f = ar.to_float
-    vn = s.vn_in + (s.cn_cms + s.off_cn_cms) * p.m_per_cm
-    ve = s.ve_in + (s.ce_cms + s.off_ce_cms) * p.m_per_cm
     dt = seconds(ar, t_us - s.t_pos_us)
-    north = s.pn_m + s.off_n_m + vn * dt
-    east = s.pe_m + s.off_e_m + ve * dt
+    # the output smoothing carried on to t_us as the next DVL prediction will (frames and DVL samples
+    # are not in step: a frame holds two or three of them, and the offsets would decay in alternate steps)
+    go = clamp(dt * p.inv_out_tau, ar.zero, p.one)
+    off_cn = s.off_cn_cms + (s.lag_cn_cms - s.off_cn_cms) * go
+    off_ce = s.off_ce_cms + (s.lag_ce_cms - s.off_ce_cms) * go
+    vn = s.vn_in + (s.cn_cms + off_cn) * p.m_per_cm
+    ve = s.ve_in + (s.ce_cms + off_ce) * p.m_per_cm
+    north = s.pn_m + s.off_n_m + (s.lag_n_m - s.off_n_m) * go + vn * dt
+    east = s.pe_m + s.off_e_m + (s.lag_e_m - s.off_e_m) * go + ve * dt
     depth = s.depth + s.vd_in * seconds(ar, t_us - s.t_depth_us)
     nav = NavInput(t_us=t_us, north_m=f(north), east_m=f(east), depth_m=f(depth), roll_rad=f(s.roll),
                    pitch_rad=f(s.pitch), heading_rad=f(s.heading), u_m_s=f(s.u), v_m_s=f(s.v), w_m_s=f(s.w),

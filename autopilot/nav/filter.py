@@ -65,6 +65,8 @@ class NavParams:
     inv_sig_depth: Any
     c_hdg: Any             # (gyro sigma / heading sigma)^2 per s^2: Pn grows by c * dt^2 per sample
     c_att: Any
+    c_att_rw: Any          # as c_att for the filtered rate: (NAV_ATT_RW_FR * gyro sigma / angle sigma)^2
+    c_hdg_rw: Any
     c_rate: Any            # (angular acceleration PSD / gyro variance): Pn grows by c * dt per AHRS sample
     c_vel: Any             # (acceleration PSD / water-track variance)
     m_v: tuple             # sway: v_dot = m_v[0] v + m_v[1] r + m_v[2] rudder
@@ -80,6 +82,7 @@ class NavParams:
     cm_per_m: Any
     m_per_cm: Any
     one: Any
+    half: Any
     pn_max: Any
     pos_var_max: Any
     cur_var_max: Any
@@ -131,6 +134,10 @@ class NavState:
     off_e_m: Any
     off_cn_cms: Any        # the same for the current handed to guidance (velocity over the ground)
     off_ce_cms: Any
+    lag_n_m: Any           # first stage of the output smoothing (see _predict_pos): the offset follows it
+    lag_e_m: Any
+    lag_cn_cms: Any
+    lag_ce_cms: Any
     rudder_rad: Any        # the commands in force (the firmware's last output), inputs of the models
     stern_rad: Any
     ring: tuple            # (t_us, pn, pe, cn, ce, p_pp, p_pc, p_cc, vn_in, ve_in), oldest first
@@ -150,18 +157,20 @@ def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
     sig_rate, acc_ang = rad(params["NAV_GYR_SIG_DPS"]), rad(params["NAV_ANG_ACC_DPS2"])
     sig_bt, sig_wt = params["NAV_DVL_SIG_MPS"], params["NAV_DVW_SIG_MPS"]
     acc_lin, sig_depth = params["NAV_VEL_ACC_MPS2"], params["NAV_DEP_SIG_M"]
+    att_rw = params["NAV_ATT_RW_FR"]
     n = ar.num
     return NavParams(
         ar=ar, rt=make_ratio_table(ar),
         inv_sig_depth=n(1.0 / sig_depth),
-        c_hdg=n((sig_rate / sig_hdg) ** 2), c_att=n((sig_rate / sig_att) ** 2), c_rate=n((acc_ang / sig_rate) ** 2),
+        c_hdg=n((sig_rate / sig_hdg) ** 2), c_att=n((sig_rate / sig_att) ** 2),
+        c_att_rw=n((att_rw * sig_rate / sig_att) ** 2), c_hdg_rw=n((att_rw * sig_rate / sig_hdg) ** 2), c_rate=n((acc_ang / sig_rate) ** 2),
         c_vel=n((acc_lin / sig_wt) ** 2), c_depth=n((sig_wt / sig_depth) ** 2),
         m_v=ar.vec(params[f"NAV_M_V{k}"] for k in "VRD"), m_r=ar.vec(params[f"NAV_M_R{k}"] for k in "VRD"),
         m_w=ar.vec(params[f"NAV_M_W{k}"] for k in "TWQD"), m_q=ar.vec(params[f"NAV_M_Q{k}"] for k in "TWQD"),
         q_pos=n(sig_wt ** 2), q_cur=n(params["NAV_CUR_RW_CMS"] ** 2),
         r_bottom=n(CM_PER_M ** 2 * (sig_bt ** 2 + sig_wt ** 2)),
         gate_fix=n(params["NAV_GATE_FIX"]), gate_1d=n(params["NAV_GATE_1D"]),
-        cm_per_m=n(CM_PER_M), m_per_cm=n(1.0 / CM_PER_M), one=ar.one, pn_max=n(PN_MAX),
+        cm_per_m=n(CM_PER_M), m_per_cm=n(1.0 / CM_PER_M), one=ar.one, half=n(0.5), pn_max=n(PN_MAX),
         pos_var_max=n(POS_VAR_MAX_M2), cur_var_max=n(CUR_VAR_MAX), var_min=n(VAR_MIN), cur_var_init=n(CUR_VAR_INIT),
         ring_len=int(params["NAV_RING_LEN"]), inv_out_tau=n(1.0 / params["NAV_OUT_TAU_S"]),
         rej_reset=int(params["NAV_REJ_RESET"]),
@@ -175,7 +184,8 @@ def initial_nav_state(p: NavParams) -> NavState:
                     u=z, v=z, w=z, pn_vel=p.one, vn_in=z, ve_in=z, vd_in=z, depth_ready=False, t_depth_us=0,
                     depth=z, pn_depth=p.one, pos_ready=False, t_pos_us=0, t_fix_us=0, pn_m=z, pe_m=z, cn_cms=z,
                     ce_cms=z, p_pp=p.pos_var_max, p_pc=z, p_cc=p.cur_var_init, off_n_m=z, off_e_m=z,
-                    off_cn_cms=z, off_ce_cms=z, rudder_rad=z, stern_rad=z,
+                    off_cn_cms=z, off_ce_cms=z, lag_n_m=z, lag_e_m=z, lag_cn_cms=z, lag_ce_cms=z,
+                    rudder_rad=z, stern_rad=z,
                     ring=())
 
 
@@ -243,8 +253,6 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
         return _with(s, att_ready=True, t_att_us=a.t_us, roll=roll_m, pitch=pitch_m, heading=wrap_pi(ar, hdg_m),
                        p_rate=pr, q_rate=qr, r_rate=rr, pn_att=p.one, pn_hdg=p.one, pn_rate=p.one)
     dt = seconds(ar, a.t_us - s.t_att_us)
-    pn_att = _grow(p, s.pn_att, p.c_att, dt)
-    pn_hdg = _grow(p, s.pn_hdg, p.c_hdg, dt)
     pn_rate = _walk(p, s.pn_rate, p.c_rate, dt)
     mv, mr, mw, mq = p.m_v, p.m_r, p.m_w, p.m_q
     v_dot = mv[0] * s.v + mv[1] * s.r_rate + mv[2] * s.rudder_rad
@@ -255,15 +263,20 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     q_pred = s.q_rate + q_dot * dt
     if s.vel_ready:
         s = _with(s, v=s.v + v_dot * dt, w=s.w + w_dot * dt, pn_vel=_walk(p, s.pn_vel, p.c_vel, dt))
-    roll_pred = s.roll + pr * dt
-    pitch_pred = s.pitch + qr * dt
-    hdg_pred = wrap_pi(ar, s.heading + rr * dt)
-    roll, pn_roll = _kf1(p, roll_pred, pn_att, roll_m - roll_pred)
-    pitch, _ = _kf1(p, pitch_pred, pn_att, pitch_m - pitch_pred)
-    heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
     p_rate, pn_r = _kf1(p, s.p_rate, pn_rate, pr - s.p_rate)
     q_rate, _ = _kf1(p, q_pred, pn_rate, qr - q_pred)
     r_rate, _ = _kf1(p, r_pred, pn_rate, rr - r_pred)
+    # the angles integrate the filtered rates (trapezoid over the interval): their error is the rate
+    # filter's, pn_r of the gyro variance, not one raw gyro sample's
+    half_dt = dt * p.half
+    roll_pred = s.roll + (s.p_rate + p_rate) * half_dt
+    pitch_pred = s.pitch + (s.q_rate + q_rate) * half_dt
+    hdg_pred = wrap_pi(ar, s.heading + (s.r_rate + r_rate) * half_dt)
+    pn_att = _grow(p, s.pn_att, p.c_att_rw, dt)
+    pn_hdg = _grow(p, s.pn_hdg, p.c_hdg_rw, dt)
+    roll, pn_roll = _kf1(p, roll_pred, pn_att, roll_m - roll_pred)
+    pitch, _ = _kf1(p, pitch_pred, pn_att, pitch_m - pitch_pred)
+    heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
     return _with(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
                    pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r)
 
@@ -289,9 +302,14 @@ def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     p_pp = clamp(s.p_pp + a * (s.p_pc + s.p_pc + a * s.p_cc) + p.q_pos * (dt * dt), p.var_min, p.pos_var_max)
     p_pc = s.p_pc + a * s.p_cc
     p_cc = clamp(s.p_cc + p.q_cur * dt, p.var_min, p.cur_var_max)
-    keep = p.one - clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
-    return _with(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc, off_n_m=s.off_n_m * keep,
-                   off_e_m=s.off_e_m * keep, off_cn_cms=s.off_cn_cms * keep, off_ce_cms=s.off_ce_cms * keep)
+    go = clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
+    keep = p.one - go
+    return _with(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc,
+                   off_n_m=s.off_n_m * keep + s.lag_n_m * go, off_e_m=s.off_e_m * keep + s.lag_e_m * go,
+                   off_cn_cms=s.off_cn_cms * keep + s.lag_cn_cms * go,
+                   off_ce_cms=s.off_ce_cms * keep + s.lag_ce_cms * go,
+                   lag_n_m=s.lag_n_m * keep, lag_e_m=s.lag_e_m * keep, lag_cn_cms=s.lag_cn_cms * keep,
+                   lag_ce_cms=s.lag_ce_cms * keep)
 
 
 def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
@@ -325,6 +343,13 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     return s
 
 
+def _hold_back(s: NavState, dn, de, dcn, dce) -> dict:
+    """A correction of the state is held back from the output: minus it into both smoothing stages."""
+    return dict(off_n_m=s.off_n_m - dn, off_e_m=s.off_e_m - de, off_cn_cms=s.off_cn_cms - dcn,
+                off_ce_cms=s.off_ce_cms - dce, lag_n_m=s.lag_n_m - dn, lag_e_m=s.lag_e_m - de,
+                lag_cn_cms=s.lag_cn_cms - dcn, lag_ce_cms=s.lag_ce_cms - dce)
+
+
 def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
     inn, ine = zn_cms - s.cn_cms, ze_cms - s.ce_cms
     inv_s = ratio(p.rt, p.one, s.p_cc + p.r_bottom)
@@ -333,9 +358,8 @@ def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
     kp, kc = s.p_pc * inv_s, s.p_cc * inv_s
     dn, de = kp * inn, kp * ine
     dcn, dce = kc * inn, kc * ine
-    return _with(s, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn, off_e_m=s.off_e_m - de,
-                   cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce, off_cn_cms=s.off_cn_cms - dcn,
-                   off_ce_cms=s.off_ce_cms - dce,
+    return _with(s, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce,
+                   **_hold_back(s, dn, de, dcn, dce),
                    p_pp=clamp(s.p_pp - kp * s.p_pc, p.var_min, p.pos_var_max),
                    p_pc=s.p_pc - kp * s.p_cc, p_cc=clamp(s.p_cc - kc * s.p_cc, p.var_min, p.cur_var_max))
 
@@ -402,9 +426,8 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     kc = ppc * inv_s
     dn, de = kp * inn, kp * ine
     dcn, dce = kc * inn, kc * ine
-    return _with(s, t_fix_us=f.t_us, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn,
-                   off_e_m=s.off_e_m - de, off_cn_cms=s.off_cn_cms - dcn, off_ce_cms=s.off_ce_cms - dce,
-                   cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce,
+    return _with(s, t_fix_us=f.t_us, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, cn_cms=s.cn_cms + dcn,
+                   ce_cms=s.ce_cms + dce, **_hold_back(s, dn, de, dcn, dce),
                    p_pp=clamp(s.p_pp - kp * (ppp + a * ppc), p.var_min, p.pos_var_max),
                    p_pc=s.p_pc - kp * ppc, p_cc=clamp(s.p_cc - kc * ppc, p.var_min, p.cur_var_max),
                    fixes_accepted=s.fixes_accepted + 1, fix_rej_run=0)
