@@ -103,7 +103,7 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_DVW_SIG_MPS", "m/s", 0.0005, 1.0, 0.02, "DVL water-track noise, 1 sigma"),
     ParamDef("NAV_VEL_ACC_MPS2", "m/s^2", 0.0001, 10.0, 0.0005, "velocity filter: model error, per sqrt(Hz)"),
     ParamDef("NAV_DEP_SIG_M", "m", 0.001, 5.0, 0.02, "pressure depth noise, 1 sigma"),
-    ParamDef("NAV_CUR_RW_CMS", "cm/s/sqrt(s)", 0.0, 10.0, 0.3, "random walk of the current state"),
+    ParamDef("NAV_CUR_RW_CMS", "cm/s/sqrt(s)", 0.0, 10.0, 0.2, "random walk of the current state"),
     ParamDef("NAV_GATE_FIX", "-", 1.0, 1000.0, 13.8, "chi-square gate, 2 dof (fixes, bottom track)"),
     ParamDef("NAV_GATE_1D", "-", 1.0, 1000.0, 10.8, "chi-square gate, 1 dof (depth)"),
     ParamDef("NAV_RING_LEN", "-", 2, 64, 16, "past states kept for late fixes (DVL samples)", integer=True),
@@ -134,6 +134,8 @@ PARAM_TABLE: tuple = (
              integer=True),
     ParamDef("NAV_ATT_RW_FR", "-", 0.01, 1.0, 0.6,
              "attitude filters: angle walk on the filtered rate, fraction of one gyro sample's"),
+    ParamDef("NAV_DR_ERR_CMS", "cm/s", 0.0, 100.0, 3.0,
+             "dead-reckoning velocity error (heading bias, DVL scale) that turns with the vehicle"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

@@ -76,6 +76,7 @@ class NavParams:
     c_depth: Any           # (water-track sigma / depth sigma)^2
     q_pos: Any             # water-track variance (m^2/s^2): position variance grows by q_pos * dt^2
     q_cur: Any             # current random walk ((cm/s)^2 per s)
+    q_turn: Any            # (dead-reckoning velocity error, cm/s)^2: c's variance grows by it per rad turned
     r_bottom: Any          # variance of 100 (v_bottom - v_water) ((cm/s)^2)
     gate_fix: Any
     gate_1d: Any
@@ -167,7 +168,7 @@ def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
         c_vel=n((acc_lin / sig_wt) ** 2), c_depth=n((sig_wt / sig_depth) ** 2),
         m_v=ar.vec(params[f"NAV_M_V{k}"] for k in "VRD"), m_r=ar.vec(params[f"NAV_M_R{k}"] for k in "VRD"),
         m_w=ar.vec(params[f"NAV_M_W{k}"] for k in "TWQD"), m_q=ar.vec(params[f"NAV_M_Q{k}"] for k in "TWQD"),
-        q_pos=n(sig_wt ** 2), q_cur=n(params["NAV_CUR_RW_CMS"] ** 2),
+        q_pos=n(sig_wt ** 2), q_cur=n(params["NAV_CUR_RW_CMS"] ** 2), q_turn=n(params["NAV_DR_ERR_CMS"] ** 2),
         r_bottom=n(CM_PER_M ** 2 * (sig_bt ** 2 + sig_wt ** 2)),
         gate_fix=n(params["NAV_GATE_FIX"]), gate_1d=n(params["NAV_GATE_1D"]),
         cm_per_m=n(CM_PER_M), m_per_cm=n(1.0 / CM_PER_M), one=ar.one, half=n(0.5), pn_max=n(PN_MAX),
@@ -301,7 +302,10 @@ def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     pe = s.pe_m + (s.ve_in + s.ce_cms * p.m_per_cm) * dt
     p_pp = clamp(s.p_pp + a * (s.p_pc + s.p_pc + a * s.p_cc) + p.q_pos * (dt * dt), p.var_min, p.pos_var_max)
     p_pc = s.p_pc + a * s.p_cc
-    p_cc = clamp(s.p_cc + p.q_cur * dt, p.var_min, p.cur_var_max)
+    turn = s.r_rate * dt   # the dead-reckoning error (heading bias, DVL scale) turns with the vehicle
+    if turn < p.ar.zero:
+        turn = p.ar.zero - turn
+    p_cc = clamp(s.p_cc + p.q_cur * dt + p.q_turn * turn, p.var_min, p.cur_var_max)
     go = clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
     keep = p.one - go
     return _with(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc,
