@@ -111,7 +111,7 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_DVL_TOUT_S", "s", 0.2, 600.0, 5.0, "DVL silence before the dvl_lost flag"),
     ParamDef("NAV_FIX_TOUT_S", "s", 0.0, 7200.0, 60.0, "no accepted fix before fix_lost (0 = off)"),
     ParamDef("NAV_POS_SIG_MAX", "m", 0.1, 100.0, 20.0, "position 1 sigma beyond which diverged"),
-    ParamDef("NAV_OUT_TAU_S", "s", 0.1, 60.0, 3.0, "time over which a position correction reaches guidance"),
+    ParamDef("NAV_OUT_TAU_S", "s", 0.1, 60.0, 5.0, "time over which a position correction reaches guidance"),
     ParamDef("NAV_REJ_RESET", "-", 1, 1000, 5, "gate rejections in a row that restart depth or position",
              integer=True),
     # linear steering / diving models at 1.5 m/s (auv-hil design --vehicle nps_auv --u0 1.5 --json, rows of
