@@ -136,6 +136,8 @@ PARAM_TABLE: tuple = (
              "attitude filters: angle walk on the filtered rate, fraction of one gyro sample's"),
     ParamDef("NAV_DR_ERR_CMS", "cm/s", 0.0, 100.0, 3.0,
              "dead-reckoning velocity error (heading bias, DVL scale) that turns with the vehicle"),
+    ParamDef("NAV_ATT_TURN_FR", "-", 0.0, 1.0, 0.01,
+             "attitude filters: fraction of a manoeuvre's rate the filtered rate may miss"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

@@ -67,6 +67,8 @@ class NavParams:
     c_att: Any
     c_att_rw: Any          # as c_att for the filtered rate: (NAV_ATT_RW_FR * gyro sigma / angle sigma)^2
     c_hdg_rw: Any
+    c_att_turn: Any        # (NAV_ATT_TURN_FR / angle sigma)^2 * 1 s: Pn grows by it * rate^2 * dt
+    c_hdg_turn: Any
     c_rate: Any            # (angular acceleration PSD / gyro variance): Pn grows by c * dt per AHRS sample
     c_vel: Any             # (acceleration PSD / water-track variance)
     m_v: tuple             # sway: v_dot = m_v[0] v + m_v[1] r + m_v[2] rudder
@@ -158,13 +160,14 @@ def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
     sig_rate, acc_ang = rad(params["NAV_GYR_SIG_DPS"]), rad(params["NAV_ANG_ACC_DPS2"])
     sig_bt, sig_wt = params["NAV_DVL_SIG_MPS"], params["NAV_DVW_SIG_MPS"]
     acc_lin, sig_depth = params["NAV_VEL_ACC_MPS2"], params["NAV_DEP_SIG_M"]
-    att_rw = params["NAV_ATT_RW_FR"]
+    att_rw, turn_fr = params["NAV_ATT_RW_FR"], params["NAV_ATT_TURN_FR"]
     n = ar.num
     return NavParams(
         ar=ar, rt=make_ratio_table(ar),
         inv_sig_depth=n(1.0 / sig_depth),
         c_hdg=n((sig_rate / sig_hdg) ** 2), c_att=n((sig_rate / sig_att) ** 2),
-        c_att_rw=n((att_rw * sig_rate / sig_att) ** 2), c_hdg_rw=n((att_rw * sig_rate / sig_hdg) ** 2), c_rate=n((acc_ang / sig_rate) ** 2),
+        c_att_rw=n((att_rw * sig_rate / sig_att) ** 2), c_hdg_rw=n((att_rw * sig_rate / sig_hdg) ** 2),
+        c_att_turn=n(min(PN_MAX, (turn_fr / sig_att) ** 2)), c_hdg_turn=n(min(PN_MAX, (turn_fr / sig_hdg) ** 2)), c_rate=n((acc_ang / sig_rate) ** 2),
         c_vel=n((acc_lin / sig_wt) ** 2), c_depth=n((sig_wt / sig_depth) ** 2),
         m_v=ar.vec(params[f"NAV_M_V{k}"] for k in "VRD"), m_r=ar.vec(params[f"NAV_M_R{k}"] for k in "VRD"),
         m_w=ar.vec(params[f"NAV_M_W{k}"] for k in "TWQD"), m_q=ar.vec(params[f"NAV_M_Q{k}"] for k in "TWQD"),
@@ -273,8 +276,10 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     roll_pred = s.roll + (s.p_rate + p_rate) * half_dt
     pitch_pred = s.pitch + (s.q_rate + q_rate) * half_dt
     hdg_pred = wrap_pi(ar, s.heading + (s.r_rate + r_rate) * half_dt)
-    pn_att = _grow(p, s.pn_att, p.c_att_rw, dt)
-    pn_hdg = _grow(p, s.pn_hdg, p.c_hdg_rw, dt)
+    # ... and with the rate squared: in a manoeuvre the rate filter's model misses a fraction of the rate
+    # (NAV_ATT_TURN_FR, correlated over about 1 s), which the angle integrates
+    pn_att = clamp(_grow(p, s.pn_att, p.c_att_rw, dt) + p.c_att_turn * dt * q_rate * q_rate, p.var_min, p.pn_max)
+    pn_hdg = clamp(_grow(p, s.pn_hdg, p.c_hdg_rw, dt) + p.c_hdg_turn * dt * r_rate * r_rate, p.var_min, p.pn_max)
     roll, pn_roll = _kf1(p, roll_pred, pn_att, roll_m - roll_pred)
     pitch, _ = _kf1(p, pitch_pred, pn_att, pitch_m - pitch_pred)
     heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
