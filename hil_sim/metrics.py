@@ -202,9 +202,11 @@ def score_navigation(truth: dict, frames: dict, legs: list, withheld_s: tuple | 
     }
     d1 = np.asarray(frames["d1_m"], dtype=float)
     d2 = np.asarray(frames["d2_m"], dtype=float)
-    for leg in legs:
+    # d1 / d2 are to the leg the autopilot flies: its frames only (a pass-by turn switches before the truth)
+    flown = np.asarray(frames.get("leg_index", np.full(len(t), -1)), dtype=float)
+    for k, leg in enumerate(legs):
         seg = ok & (t >= leg["t_start_s"]) & (t <= leg["t_end_s"])
-        settled = seg & (t >= leg["t_start_s"] + SETTLE_AFTER_S)
+        settled = seg & (t >= leg["t_start_s"] + SETTLE_AFTER_S) & ((flown == k) | (flown < 0))
         out["legs"].append({
             "name": leg["name"],
             "horizontal_error_m": _rms_max(horiz[seg]),
