@@ -3,9 +3,11 @@
 A set of small decoupled Kalman filters, each scalar or 2-state, so that every gain is one bounded
 reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
 
-- attitude (roll, pitch, heading), per axis: x <- x + gyro * dt, measured by the AHRS angle; covariance
-  normalised by the measurement variance (Pn = P / R). The Euler rates are taken as the body rates (small
-  roll and pitch); the AHRS heading bias is not observable here and stays in the estimate.
+- attitude (roll, pitch, heading), per axis: x <- x + (filtered rate, trapezoid) * dt, measured by the AHRS
+  angle; covariance normalised by the measurement variance (Pn = P / R), growing by NAV_ATT_RW_FR of one raw
+  gyro sample's integration plus (NAV_ATT_TURN_FR * rate)^2 * 1 s per s (the model lags a manoeuvre). The
+  Euler rates are taken as the body rates (small roll and pitch); the AHRS heading bias is not observable
+  here and stays in the estimate.
 - body rates (p, q, r) and water-relative velocity (u, v, w), per axis, predicted at the AHRS rate by the
   vehicle's linear steering and diving models (NAV_M_*: v, r from v, r and the rudder; w, q from theta, w, q
   and the stern plane; the commands in force are the firmware's last output) plus a white acceleration
@@ -15,7 +17,8 @@ reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
 - depth: x <- x + v_down * dt (the DVL velocity rotated to NED), measured by the pressure depth.
 - horizontal position, per axis north and east, state [p (m), c (cm/s)]: c is the velocity over the ground
   not explained by the water track (the ocean current, plus the slowly varying dead-reckoning error):
-      predict  p <- p + (v_water_ned + c / 100) * dt,   c <- c  (random walk, NAV_CUR_RW)
+      predict  p <- p + (v_water_ned + c / 100) * dt,   c <- c  (random walk NAV_CUR_RW, and a variance
+               of NAV_DR_ERR_CMS^2 per radian turned: the dead-reckoning error part of c turns with the vehicle)
       bottom track: z = 100 (v_bottom_ned - v_water_ned) measures c
       fix (USBL, GPS): z = p at the fix's measurement time (see below)
   Both axes share one covariance (the same noise on both), and both are gated together.
@@ -28,10 +31,11 @@ and counted as late.
 
 Smooth output: a correction of the horizontal position or of the current (a fix, bottom track) moves the
 state at once but the position and velocity handed to guidance only over NAV_OUT_TAU_S: the output is
-state + offset, the offset takes minus each correction and decays by dt / tau per DVL prediction
-(the output predictor of PX4's EKF2 works
-the same way). Guidance differentiates the cross-track error, so a 0.3 m fix jump would otherwise read as a
-0.6 m/s cross-track rate for one frame.
+state + offset, the offset takes minus each correction and returns to zero through two first-order stages
+of tau in cascade ((1 + t/tau) exp(-t/tau): no step in the rate guidance sees), advanced per DVL prediction
+and interpolated to the frame's time by nav_output (the output predictor of PX4's EKF2 works alike).
+Guidance steers on the cross-track error (the paper's law on its difference too): a 0.3 m fix jump
+would read as a 0.6 m/s cross-track rate for one frame.
 
 Gates: the normalised innovation squared (chi-square) against NAV_GATE_FIX (2 degrees of freedom) for fixes
 and bottom track, NAV_GATE_1D (1 degree of freedom) for depth; a rejected sample is counted and changes
@@ -63,9 +67,7 @@ class NavParams:
     ar: Arith
     rt: RatioTable
     inv_sig_depth: Any
-    c_hdg: Any             # (gyro sigma / heading sigma)^2 per s^2: Pn grows by c * dt^2 per sample
-    c_att: Any
-    c_att_rw: Any          # as c_att for the filtered rate: (NAV_ATT_RW_FR * gyro sigma / angle sigma)^2
+    c_att_rw: Any          # (NAV_ATT_RW_FR * gyro sigma / angle sigma)^2 per s^2: Pn grows by c * dt^2
     c_hdg_rw: Any
     c_att_turn: Any        # (NAV_ATT_TURN_FR / angle sigma)^2 * 1 s: Pn grows by it * rate^2 * dt
     c_hdg_turn: Any
@@ -165,9 +167,9 @@ def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
     return NavParams(
         ar=ar, rt=make_ratio_table(ar),
         inv_sig_depth=n(1.0 / sig_depth),
-        c_hdg=n((sig_rate / sig_hdg) ** 2), c_att=n((sig_rate / sig_att) ** 2),
         c_att_rw=n((att_rw * sig_rate / sig_att) ** 2), c_hdg_rw=n((att_rw * sig_rate / sig_hdg) ** 2),
-        c_att_turn=n(min(PN_MAX, (turn_fr / sig_att) ** 2)), c_hdg_turn=n(min(PN_MAX, (turn_fr / sig_hdg) ** 2)), c_rate=n((acc_ang / sig_rate) ** 2),
+        c_att_turn=n(min(PN_MAX, (turn_fr / sig_att) ** 2)), c_hdg_turn=n(min(PN_MAX, (turn_fr / sig_hdg) ** 2)),
+        c_rate=n((acc_ang / sig_rate) ** 2),
         c_vel=n((acc_lin / sig_wt) ** 2), c_depth=n((sig_wt / sig_depth) ** 2),
         m_v=ar.vec(params[f"NAV_M_V{k}"] for k in "VRD"), m_r=ar.vec(params[f"NAV_M_R{k}"] for k in "VRD"),
         m_w=ar.vec(params[f"NAV_M_W{k}"] for k in "TWQD"), m_q=ar.vec(params[f"NAV_M_Q{k}"] for k in "TWQD"),
