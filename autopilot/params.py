@@ -103,7 +103,7 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_DVW_SIG_MPS", "m/s", 0.0005, 1.0, 0.02, "DVL water-track noise, 1 sigma"),
     ParamDef("NAV_VEL_ACC_MPS2", "m/s^2", 0.0001, 10.0, 0.0005, "velocity filter: model error, per sqrt(Hz)"),
     ParamDef("NAV_DEP_SIG_M", "m", 0.001, 5.0, 0.02, "pressure depth noise, 1 sigma"),
-    ParamDef("NAV_CUR_RW_CMS", "cm/s/sqrt(s)", 0.0, 10.0, 0.3, "random walk of the current state"),
+    ParamDef("NAV_CUR_RW_CMS", "cm/s/sqrt(s)", 0.0, 10.0, 0.2, "random walk of the current state"),
     ParamDef("NAV_GATE_FIX", "-", 1.0, 1000.0, 13.8, "chi-square gate, 2 dof (fixes, bottom track)"),
     ParamDef("NAV_GATE_1D", "-", 1.0, 1000.0, 10.8, "chi-square gate, 1 dof (depth)"),
     ParamDef("NAV_RING_LEN", "-", 2, 64, 16, "past states kept for late fixes (DVL samples)", integer=True),
@@ -111,7 +111,7 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_DVL_TOUT_S", "s", 0.2, 600.0, 5.0, "DVL silence before the dvl_lost flag"),
     ParamDef("NAV_FIX_TOUT_S", "s", 0.0, 7200.0, 60.0, "no accepted fix before fix_lost (0 = off)"),
     ParamDef("NAV_POS_SIG_MAX", "m", 0.1, 100.0, 20.0, "position 1 sigma beyond which diverged"),
-    ParamDef("NAV_OUT_TAU_S", "s", 0.1, 60.0, 3.0, "time over which a position correction reaches guidance"),
+    ParamDef("NAV_OUT_TAU_S", "s", 0.1, 60.0, 5.0, "time over which a position correction reaches guidance"),
     ParamDef("NAV_REJ_RESET", "-", 1, 1000, 5, "gate rejections in a row that restart depth or position",
              integer=True),
     # linear steering / diving models at 1.5 m/s (auv-hil design --vehicle nps_auv --u0 1.5 --json, rows of
@@ -132,6 +132,12 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_M_QD", "1/s^2", -10.0, 10.0, -0.1361040458, "pitch model: dq/dt per stern plane"),
     ParamDef("NAV_FS_MASK", "bits", 0, 31, 27, "health flags that take the failsafe (docs/navigation.md)",
              integer=True),
+    ParamDef("NAV_ATT_RW_FR", "-", 0.01, 1.0, 0.6,
+             "attitude filters: angle walk on the filtered rate, fraction of one gyro sample's"),
+    ParamDef("NAV_DR_ERR_CMS", "cm/s", 0.0, 100.0, 3.0,
+             "dead-reckoning velocity error (heading bias, DVL scale) that turns with the vehicle"),
+    ParamDef("NAV_ATT_TURN_FR", "-", 0.0, 1.0, 0.01,
+             "attitude filters: fraction of a manoeuvre's rate the filtered rate may miss"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs
