@@ -3,9 +3,13 @@
 Supported (every other command: MAV_RESULT_UNSUPPORTED):
 - MAV_CMD_COMPONENT_ARM_DISARM (400): param1 1 arms, 0 disarms. Arming runs `arm_check()` (a reason
   refuses it); disarming is always accepted (it stops the vehicle: planes neutral, propeller stopped).
-- MAV_CMD_MISSION_START (300): param1 first item (0: from where the mission stands), param2 last item
-  (0 or the last item: partial missions are not flown). Needs a mission and the vehicle armed.
-- MAV_CMD_DO_SET_MISSION_CURRENT (224): param1 the item to steer to (as MISSION_SET_CURRENT).
+- MAV_CMD_MISSION_START (300): param1 first item (0: from where the mission stands; after COMPLETE, from
+  item 0), param2 last item (0 or the last item: partial missions are not flown). Needs a mission and the
+  vehicle armed. After COMPLETE the mission is re-flown from that item (the autopilot transits from where
+  it is to the item's waypoint, then flies the mission on: Firmware.restart_from_waypoint).
+- MAV_CMD_DO_SET_MISSION_CURRENT (224): param1 the item to steer to (as MISSION_SET_CURRENT; after COMPLETE
+  it re-flies from there too, as ArduPilot intends and QGroundControl's "click a waypoint" expects).
+  An item outside the mission: DENIED with a note naming the item and the range.
 - MAV_CMD_DO_SET_MODE (176), MAV_CMD_DO_SET_STANDARD_MODE (262) and the SET_MODE message: the mode the
   ground station selects (`mode_request`: MISSION, HOLD or SURFACE), decoded by gcs_modes from each
   client's form. MISSION needs a mission and starts it (as MISSION_START, but also while disarmed: the
@@ -122,13 +126,16 @@ class CommandHandler:
         last_item = self.mission.item_count - 1
         if last not in (0, last_item):
             return DENIED, f"mission start refused: last item {last} (only the whole mission, to item {last_item})", []
-        if first != 0:
+        refly = self.mission.complete
+        if first != 0 or refly:
             reason = self.mission.request_current(first)
             if reason is not None:
                 return DENIED, f"mission start refused: {reason}", []
         self.mission_started = True
         self.mode_request = AutopilotMode.MISSION
-        return ACCEPTED, "mission started" if first == 0 else f"mission started at item {first}", \
+        note = f"mission re-flown from item {first}" if refly else \
+            "mission started" if first == 0 else f"mission started at item {first}"
+        return ACCEPTED, note, \
             [self.mission.mission_current_message()]
 
     def _set_current(self, p: tuple) -> tuple:

@@ -36,10 +36,13 @@ Clear (MISSION_CLEAR_ALL, or an upload of 0 items or of home alone) -> ACK; refu
 MAV_MISSION_DENIED while `clear_guard()` returns a reason (the service refuses it while armed).
 Numbering (gcs_mission_items): item k is Mission.waypoints[k]; an uploaded item 0 in an absolute frame
 is home (a QGC WPL file's first line) and the waypoints are then items 1..N of that upload.
-Current item (MISSION_SET_CURRENT, MISSION_CURRENT): item k >= 1 is the end of leg k-1, the waypoint
-being steered to; item 0, the start of the first leg, means "leg 0". Accepted requests are queued for
-the autopilot (`take_leg_request`) and answered with MISSION_CURRENT; refused ones with a note and the
-unchanged MISSION_CURRENT.
+Current item (MISSION_SET_CURRENT, MISSION_CURRENT): the item of waypoint k >= 1 is the end of leg k-1,
+the waypoint being steered to; item 0, the start of the first leg, means "leg 0"; a DO_CHANGE_SPEED item
+stands for the waypoint after it. Accepted requests are queued for the autopilot (`take_waypoint_request`:
+the waypoint asked for; `take_leg_request`: the leg ending there) and answered with MISSION_CURRENT;
+refused ones with a note and the unchanged MISSION_CURRENT. MISSION_CURRENT and MISSION_ITEM_REACHED carry
+item numbers of the mission in force (`observe_progress` takes its legs, `item_reached_message` its
+waypoints; a re-flight after COMPLETE maps its legs back before it calls them).
 """
 from __future__ import annotations
 
@@ -54,7 +57,7 @@ from autopilot.mission import MAX_WAYPOINTS, Mission
 from firmware_iface.gcs_common import (SEVERITY_ERROR, SEVERITY_INFO, SEVERITY_NOTICE, SEVERITY_WARNING, TextNote,
                                        enum_name, sender)
 from firmware_iface.gcs_mission_items import (check_home_item, is_home_item, item_message, items_of_mission,
-                                              mission_from_points, waypoint_from_item, wire_item)
+                                              mission_from_points, waypoint_from_item, waypoint_item_seqs, wire_item)
 
 MAX_ITEMS = MAX_WAYPOINTS + 1          # an uploaded home (item 0 in an absolute frame) + the waypoints
 TYPE_MISSION = mavlink.MAV_MISSION_TYPE_MISSION
@@ -132,12 +135,13 @@ class MissionProtocol:
         self.clear_guard = clear_guard
         self._mission = mission
         self._items = items_of_mission(mission, home)
+        self._wp_items = waypoint_item_seqs(self._items)
         self._upload: _Upload | None = None
         self._download: _Download | None = None
         self._last_upload: tuple | None = None      # (peer, count, code, finished_us)
         self._update: MissionUpdate | None = None
-        self._leg_request: int | None = None
-        self._current_item = 1 if mission is not None else 0
+        self._wp_request: int | None = None
+        self._current_item = self._item_of_waypoint(1) if mission is not None else 0
         self._complete = False
         self.run_state = run_state if run_state is not None else (lambda: mavlink.MISSION_STATE_NOT_STARTED)
         self.counters: Counter = Counter()
@@ -168,16 +172,28 @@ class MissionProtocol:
         autopilot refused the update it took."""
         self._mission = mission
         self._items = items_of_mission(mission, self.home)
+        self._wp_items = waypoint_item_seqs(self._items)
         self._update = None
-        self._leg_request = None
-        self._current_item = 1 if mission is not None else 0
+        self._wp_request = None
+        self._current_item = self._item_of_waypoint(1) if mission is not None else 0
         self._complete = False
         self.counters["restored"] += 1
 
     def take_leg_request(self) -> int | None:
-        """The leg index a MISSION_SET_CURRENT / DO_SET_MISSION_CURRENT / MISSION_START asked for."""
-        leg, self._leg_request = self._leg_request, None
-        return leg
+        """The leg index a MISSION_SET_CURRENT / DO_SET_MISSION_CURRENT / MISSION_START asked for (the leg
+        that ends at the waypoint asked for; leg 0 for waypoint 0), then None."""
+        wp = self.take_waypoint_request()
+        return None if wp is None else max(wp - 1, 0)
+
+    def take_waypoint_request(self) -> int | None:
+        """The same request as the waypoint index asked for (Mission.waypoints[k]), then None."""
+        wp, self._wp_request = self._wp_request, None
+        return wp
+
+    @property
+    def complete(self) -> bool:
+        """Whether the autopilot's last observed frame had the mission complete."""
+        return self._complete
 
     # ---- current item ------------------------------------------------------------------------------
     def request_current(self, seq: int) -> str | None:
@@ -185,20 +201,23 @@ class MissionProtocol:
         if self._mission is None:
             return "no mission"
         if isinstance(seq, bool) or not isinstance(seq, int) or not 0 <= seq < len(self._items):
-            return f"item {seq!r} is not a waypoint of the mission (0..{len(self._items) - 1})"
-        leg = max(seq - 1, 0)
-        self._leg_request = leg
-        self._current_item = leg + 1
+            return f"item {seq!r} is not an item of the mission (0..{len(self._items) - 1})"
+        wp = next((k for k, s in enumerate(self._wp_items) if s >= seq), None)
+        if wp is None:
+            return f"item {seq} is not followed by a waypoint (the last waypoint is item {self._wp_items[-1]})"
+        self._wp_request = wp
+        self._current_item = self._item_of_waypoint(max(wp, 1))
         self._complete = False
         self.counters["set_current_accepted"] += 1
         return None
 
     def observe_progress(self, leg_index: int, mission_complete: bool) -> list:
-        """Follow the autopilot's frame (FrameInfo.leg_index, mission_complete); MISSION_CURRENT when
-        the current item changes. Ignored while a change for the autopilot is still pending."""
-        if self._mission is None or self._update is not None or self._leg_request is not None:
+        """Follow the autopilot's frame (FrameInfo.leg_index in the mission in force's legs, mission_complete);
+        MISSION_CURRENT when the current item changes. Ignored while a change for the autopilot is still
+        pending. Leg -1 (a re-flight's transit to waypoint 0) steers to item 0."""
+        if self._mission is None or self._update is not None or self._wp_request is not None:
             return []
-        item = min(leg_index + 1, len(self._items) - 1)
+        item = self._item_of_waypoint(leg_index + 1)
         if (item, mission_complete) == (self._current_item, self._complete):
             return []
         self._current_item, self._complete = item, mission_complete
@@ -215,9 +234,18 @@ class MissionProtocol:
         mode = 1 if state == mavlink.MISSION_STATE_ACTIVE else 2
         return mavlink.MAVLink_mission_current_message(seq=seq, total=total, mission_state=state, mission_mode=mode)
 
+    def item_of_waypoint(self, waypoint_index: int) -> int:
+        """The item number of Mission.waypoints[waypoint_index] (clamped to the mission's waypoints)."""
+        return self._item_of_waypoint(waypoint_index)
+
     def item_reached_message(self, waypoint_index: int):
-        """MISSION_ITEM_REACHED for Mission.waypoints[waypoint_index] (item waypoint_index)."""
-        return mavlink.MAVLink_mission_item_reached_message(seq=waypoint_index)
+        """MISSION_ITEM_REACHED for Mission.waypoints[waypoint_index] (its item number)."""
+        return mavlink.MAVLink_mission_item_reached_message(seq=self._item_of_waypoint(waypoint_index))
+
+    def _item_of_waypoint(self, waypoint_index: int) -> int:
+        if not self._wp_items:
+            return 0
+        return self._wp_items[min(max(waypoint_index, 0), len(self._wp_items) - 1)]
 
     # ---- inbound -----------------------------------------------------------------------------------
     def handle(self, msg, now_us: int) -> list:
@@ -432,9 +460,10 @@ class MissionProtocol:
     def _install(self, mission: Mission | None, peer: tuple) -> None:
         self._mission = mission
         self._items = items_of_mission(mission, self.home)
+        self._wp_items = waypoint_item_seqs(self._items)
         self._update = MissionUpdate(mission=mission, item_count=len(self._items), source=peer)
-        self._leg_request = None
-        self._current_item = 1 if mission is not None else 0
+        self._wp_request = None
+        self._current_item = self._item_of_waypoint(1) if mission is not None else 0
         self._complete = False
 
     def _ack(self, peer: tuple, code: int, mtype: int = TYPE_MISSION):

@@ -227,6 +227,12 @@ def items_of_mission(mission: Mission | None, home: GeoOrigin) -> tuple:
     return tuple(items)
 
 
+def waypoint_item_seqs(items: tuple) -> tuple:
+    """The item number of each waypoint (Mission.waypoints[k] is item waypoint_item_seqs(items)[k]): every
+    item but the DO_CHANGE_SPEEDs."""
+    return tuple(item.seq for item in items if item.command != CMD_DO_CHANGE_SPEED)
+
+
 def item_message(item: WireItem, target: tuple[int, int], as_int: bool):
     """MISSION_ITEM_INT (degE7, rounded) or legacy MISSION_ITEM (float degrees) for `item`, to `target`."""
     frame = item.frame

@@ -6,6 +6,7 @@
         new_params = service.take_param_change()                  # ParamSet | None: swap between frames
         update = service.take_mission_change()                    # MissionUpdate | None (mission None = cleared)
         leg = service.take_leg_request()                          # int | None: steer the sequencer to this leg
+        wp = service.take_waypoint_request()                      # the same request as a waypoint index
         service.publish(now_us, nav, info, cmd, timing)           # telemetry at the rates of RATE_TABLE
     if the autopilot cannot take a change: set_params(in_force), restore_mission(in_force, reason)
     events: notify_waypoint_reached(info.reached_index), notify_failsafe(on, reason), notify_mode(mode),
@@ -150,6 +151,10 @@ class GcsService:
         """A leg index the ground station asked to steer to (set current / mission start), or None."""
         return self.missions.take_leg_request()
 
+    def take_waypoint_request(self) -> int | None:
+        """The same request as the waypoint index asked for (the leg ending there is take_leg_request's)."""
+        return self.missions.take_waypoint_request()
+
     def set_params(self, params: ParamSet) -> None:
         """The autopilot's own parameter set replaces the service's (and ground stations are told)."""
         self._emit(self.parameters.set_params(params))
@@ -205,8 +210,9 @@ class GcsService:
         (its -1, nothing captured, is ignored)."""
         if waypoint_index < 0:
             return
+        item = self.missions.item_of_waypoint(waypoint_index)
         self._emit([self.missions.item_reached_message(waypoint_index),
-                    TextNote(SEVERITY_INFO, f"reached waypoint {waypoint_index} (item {waypoint_index})")])
+                    TextNote(SEVERITY_INFO, f"reached waypoint {waypoint_index} (item {item})")])
 
     def notify_failsafe(self, on: bool, reason: str = "") -> None:
         """Failsafe engaged (on) or left; a STATUSTEXT and a HEARTBEAT at once, only on a change."""

@@ -25,6 +25,9 @@ the service, the new FrameConfig is built there (trig, sqrt and division belong 
   uploaded and it is armed again. A mission that cannot be built is refused and the one flown is put
   back in force at the service.
 - A leg request (set current, mission start at an item) steers the sequencer there (guidance restarts).
+  After COMPLETE (or while a re-flight is flown) it re-flies the uploaded mission from the waypoint asked
+  for instead (Firmware.restart_from_waypoint: a transit from where the vehicle is, then the mission on);
+  the ground station is told in the uploaded mission's numbers (Firmware.leg_offset maps the legs back).
 - Arming and modes: the Firmware runs its laws while the service says armed and mission started, there is
   a mission and the selected mode is MISSION or HOLD; otherwise (disarmed, not started, SURFACE) every
   frame commands planes neutral and propeller stopped.
@@ -42,7 +45,7 @@ from __future__ import annotations
 import logging
 import os
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import math
@@ -91,6 +94,8 @@ class _Staged:
     cfg: FrameConfig | None = None
     restart: bool = False
     leg: int | None = None
+    waypoint: int | None = None     # the waypoint a request asked for (a re-flight starts there)
+    refly: bool = False             # re-fly from `waypoint` whatever the sequencer's state (leaving HOLD)
 
 
 class LockstepGcsClock:
@@ -129,6 +134,7 @@ class GcsBridge:
         self._holding = False
         self._mission_cfg: FrameConfig | None = None     # the mission's configuration while HOLD flies its track
         self._resume_leg = 0
+        self._hold_refly: tuple | None = None     # (uploaded mission, waypoint) when HOLD paused a re-flight
 
     @property
     def link(self):
@@ -150,12 +156,14 @@ class GcsBridge:
         update = svc.take_mission_change()
         if update is not None:
             self._prepare_mission(update)
-        leg = svc.take_leg_request()
-        if leg is not None:
-            if self._holding:
-                self._resume_leg = leg
+        wp = svc.take_waypoint_request()
+        if wp is not None:
+            if self._holding and self._hold_refly is not None:
+                self._hold_refly = (self._hold_refly[0], wp)
+            elif self._holding:
+                self._resume_leg = max(wp - 1, 0)
             else:
-                self._staged.leg = leg
+                self._staged.leg, self._staged.waypoint = max(wp - 1, 0), wp
         self._follow_hold()
 
     def commit(self) -> None:
@@ -170,7 +178,12 @@ class GcsBridge:
                     self._reached_upto = 0
                 self.counters["configs_committed"] += 1
             if staged.leg is not None and self._has_mission:
-                self._steer(staged.leg)
+                fw = edge.firmware
+                if staged.waypoint is not None and (staged.refly or fw.state.seq.mission_complete
+                                                    or fw.leg_offset != 0):
+                    self._refly(staged.waypoint)
+                else:
+                    self._steer(staged.leg)
         armed = self._should_be_armed()
         if armed != edge.firmware.armed:
             edge.firmware.armed = armed
@@ -193,7 +206,9 @@ class GcsBridge:
             upto = info.leg_index + (1 if info.mission_complete else 0)
             while self._reached_upto < upto:
                 self._reached_upto += 1
-                svc.notify_waypoint_reached(self._reached_upto)
+                svc.notify_waypoint_reached(self._reached_upto + fw.leg_offset)
+            if fw.leg_offset:          # a re-flight: the ground station speaks the uploaded mission's legs
+                info = replace(info, leg_index=info.leg_index + fw.leg_offset)
         self.notify_state()
         timing = None
         if self._timing_due_us is None or now_us >= self._timing_due_us:
@@ -242,6 +257,10 @@ class GcsBridge:
             self._holding = False
             cfg, self._mission_cfg = self._mission_cfg, None
             self._staged = _Staged(cfg=cfg, restart=True, leg=self._resume_leg)
+            if self._hold_refly is not None:      # a re-flight was paused: re-fly the uploaded mission from there
+                (mission, wp), self._hold_refly = self._hold_refly, None
+                cfg = build_frame_config(mission, cfg.params, cfg.gains, arith=cfg.arith)
+                self._staged = _Staged(cfg=cfg, restart=True, leg=max(wp - 1, 0), waypoint=wp, refly=True)
             self.counters["holds_left"] += 1
             return
         nav = self.edge.firmware.latched
@@ -262,6 +281,10 @@ class GcsBridge:
         info = self.edge.firmware.last_info
         self._resume_leg = self._staged.leg if self._staged.leg is not None else (
             info.leg_index if info is not None else 0)
+        fw = self.edge.firmware
+        self._hold_refly = None
+        if fw.leg_offset and self._staged.cfg is None:
+            self._hold_refly = (fw.uploaded_mission, self._resume_leg + fw.leg_offset + 1)
         self._mission_cfg = base
         self._holding = True
         self._staged = _Staged(cfg=cfg, restart=True, leg=None)
@@ -317,6 +340,7 @@ class GcsBridge:
             return
         if self._holding:
             self._mission_cfg, self._resume_leg = cfg, 0      # flown from its start when HOLD is left
+            self._hold_refly = None
         else:
             self._staged = _Staged(cfg=cfg, restart=True, leg=None)
         self._has_mission = True
@@ -347,6 +371,18 @@ class GcsBridge:
             return
         self._reached_upto = leg
         self.counters["legs_steered"] += 1
+
+    def _refly(self, waypoint: int) -> None:
+        try:
+            self.edge.restart_from_waypoint(waypoint)
+        except ValueError as exc:
+            self.counters["reflights_refused"] += 1
+            self.service.statustext(SEVERITY_ERROR, f"mission start not applied: {exc}")
+            return
+        self._reached_upto = 0
+        self.counters["reflights"] += 1
+        self.service.statustext(SEVERITY_NOTICE, f"re-flying the mission from waypoint {waypoint}: transit from "
+                                                 "here, then the mission on")
 
     def _persist(self, mission, params) -> None:
         """The mission in force and the parameters into the store (atomic; an error is told, not raised)."""

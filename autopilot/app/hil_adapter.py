@@ -26,8 +26,8 @@ Link loss (contract §11) is reported as FAILSAFE: HEARTBEAT custom_mode 2, one 
 event with the wall time, so a test or an operator can see when it was engaged and left.
 
 Ground station (optional, `gcs=GcsBridge`, autopilot/app/gcs_link.py): the drivers call its poll / commit /
-after_frame; `reconfigure` and `steer_to_leg` are how it changes the Firmware between frames. Disarmed
-(by the ground station), the mode is STANDBY and the answers say disarmed (the simulator then applies
+after_frame; `reconfigure`, `steer_to_leg` and `restart_from_waypoint` are how it changes the Firmware between
+frames. Disarmed (by the ground station), the mode is STANDBY and the answers say disarmed (the simulator then applies
 planes neutral, propeller stopped, which is also what the Firmware commands); with a stream and neither
 complete nor in failsafe, the mode is the bridge's (`selected_mode`: STANDBY, MISSION, HOLD, SURFACE).
 """
@@ -149,6 +149,12 @@ class HilEdge:
         """Firmware.steer_to_leg (ValueError for a leg the mission does not have)."""
         self.firmware.steer_to_leg(leg_index)
         self._mission_restarted("leg_set", leg=leg_index)
+
+    def restart_from_waypoint(self, waypoint_index: int) -> None:
+        """Firmware.restart_from_waypoint (a re-flight, e.g. after COMPLETE; ValueError with the reason)."""
+        self.firmware.restart_from_waypoint(waypoint_index)
+        self.cfg = self.firmware.cfg
+        self._mission_restarted("mission_refly", waypoint=waypoint_index)
 
     def _mission_restarted(self, event: str, **details) -> None:
         self.mission_complete = False
