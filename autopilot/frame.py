@@ -33,6 +33,7 @@ from autopilot.fixed_point import Q16_16
 from autopilot.gains import Gains, check_command_limits, load_gains
 from autopilot.guidance import (MODE_LOS, MODE_NAMES, GuidanceParams, GuidanceState, guidance_step,
                                 initial_guidance_state, make_guidance_params)
+from autopilot.loiter import loiter_step, make_mission_loiters
 from autopilot.los_guidance import LosParams, LosState, initial_los_state, los_step, make_los_params
 from autopilot.mission import Mission
 from autopilot.mission_checks import mission_findings, refusals
@@ -89,6 +90,8 @@ class FrameConfig:
     loiter_turn_rad: object = None
     rise_theta_rad: object = None
     speed_findings: tuple = ()    # speed commands clamped to SPD_MAX_M_S: (leg, asked, flown)
+    loiter_laws: tuple = ()       # per waypoint: LoiterParams of its circle (autopilot/loiter.py)
+    loiter_centres: tuple = ()    # per waypoint: (north, east) of its circle's centre
 
 
 @dataclass(frozen=True)
@@ -169,7 +172,7 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
     refused = refusals(mission_findings(mission, p))
     if refused:
         raise MissionNotFlyable("; ".join(f.text for f in refused))
-    extras = build_guidance_extras(ar, mission, p, dt_s)
+    extras = build_guidance_extras(ar, mission, p, dt_s, loiter_lead_s=1.0 / gh.h[0] if gh.h[0] > 0.0 else 0.0)
     return FrameConfig(
         arith=ar.name, ar=ar, mission=mission, params=params, gains=gains,
         frame_period_us=period_ms * 1000, legs=legs, hold_leg=hold,
@@ -197,7 +200,7 @@ def mission_turn_plans(mission: Mission, params: ParamSet) -> tuple:
                       tuple(wp.loiter_s for wp in mission.waypoints))
 
 
-def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float) -> dict:
+def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float, loiter_lead_s: float = 0.0) -> dict:
     """Config time: the heading law (GUID_LAW), per-leg speeds clamped to SPD_MAX_M_S, the turn plan of every
     leg (pass-by wheel-over and acceptance radii), loiter times in frames and the end-of-mission action."""
     los = None
@@ -215,7 +218,9 @@ def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float)
     pass_by = p["WP_TURN_MODE"] == WP_TURN_PASS_BY
     switches = make_leg_switches(ar, plans) if pass_by or any(r > 0.0 for r in radii) else None
     inv = tuple(1.0 / u if u >= 0.2 else 0.0 for u in speeds)
-    return dict(los=los, leg_u_m_s=ar.vec(speeds), leg_inv_u_s_m=ar.vec(inv), turn_plans=plans,
+    loiter_laws, loiter_centres = make_mission_loiters(ar, mission, p, loiter_lead_s)
+    return dict(loiter_laws=loiter_laws, loiter_centres=loiter_centres,
+                los=los, leg_u_m_s=ar.vec(speeds), leg_inv_u_s_m=ar.vec(inv), turn_plans=plans,
                 loiter_frames=tuple(int(math.ceil(t / dt_s)) for t in loiter), end_action=p["MIS_END_ACT"],
                 loiter_turn_rad=ar.num(math.radians(p["GUID_H_LIM_DEG"])),
                 rise_theta_rad=ar.num(math.radians(p["GUID_V_LIM_DEG"])), speed_findings=findings,
@@ -345,7 +350,9 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
         psi_com = wrap_pi(ar, leg.psi0_rad + psi_crab - psi_corr)
     stop = False
     if seq.loiter_left > 0 or (seq.mission_complete and cfg.end_action == MIS_END_LOITER):
-        psi_com = wrap_pi(ar, wrap_pi(ar, numbers[5]) + cfg.loiter_turn_rad)   # circle at the heading limit
+        k = len(cfg.loiter_laws) - 1 if seq.mission_complete else seq.leg_index   # the waypoint circled
+        psi_com, _ = loiter_step(cfg.loiter_laws[k], *cfg.loiter_centres[k], north, east, wrap_pi(ar, numbers[5]),
+                                 cur.cn_hat_m_s, cur.ce_hat_m_s, u_com, inv_u)
     elif seq.mission_complete and cfg.end_action == MIS_END_SURFACE:
         theta_com, u_com, stop = cfg.rise_theta_rad, ar.zero, True
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,

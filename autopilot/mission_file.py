@@ -8,7 +8,8 @@ NED frame (its alt is home's altitude datum). Items 1.. are the waypoints, item 
 first leg. Accepted commands (autopilot/mission_items.py has the rules and the checks):
 - 16 NAV_WAYPOINT: p1 hold time (s, the vehicle circles), p2 acceptance radius (m, 0 = automatic from the
   turn); p3 (pass radius) and p4 (yaw) are read and not used;
-- 19 NAV_LOITER_TIME: a waypoint with p1 = the time to circle there (s);
+- 19 NAV_LOITER_TIME: a waypoint with p1 = the time to circle there (s), p3 = the circle's radius (m, + clockwise,
+  - counter-clockwise, 0 = LOIT_RAD_M);
 - 178 DO_CHANGE_SPEED: p2 = speed through the water (m/s, -1 or 0 = no change) for the legs from the
   preceding waypoint on; it carries no position (frame and lat/lon/alt are not read) and is not a waypoint.
 Frames of the waypoint items:
@@ -57,6 +58,7 @@ class _Item:
     lat_deg: float
     lon_deg: float
     alt_m: float
+    p3: float = 0.0
 
 
 def _split(line_no: int, line: str) -> list[str]:
@@ -100,8 +102,8 @@ def _parse_item(line_no: int, line: str) -> _Item:
     command = _int_field(line_no, "command", f[3])
     p1 = _float_field(line_no, "p1", f[4], finite=False)
     p2 = _float_field(line_no, "p2", f[5], finite=False)
-    for i in (6, 7):
-        _float_field(line_no, f"p{i - 3}", f[i], finite=False)
+    p3 = _float_field(line_no, "p3", f[6], finite=False)
+    _float_field(line_no, "p4", f[7], finite=False)
     lat = _float_field(line_no, "lat", f[8])
     lon = _float_field(line_no, "lon", f[9])
     alt = _float_field(line_no, "alt", f[10])
@@ -121,7 +123,7 @@ def _parse_item(line_no: int, line: str) -> _Item:
         raise MissionError(f"line {line_no}: lat {lat} out of range")
     if not -180.0 <= lon <= 180.0:
         raise MissionError(f"line {line_no}: lon {lon} out of range")
-    return _Item(line_no, index, frame, command, p1, p2, lat, lon, alt)
+    return _Item(line_no, index, frame, command, p1, p2, lat, lon, alt, p3=p3)
 
 
 def parse_qgc_wpl(text: str) -> MissionFile:
@@ -159,7 +161,7 @@ def parse_qgc_wpl(text: str) -> MissionFile:
                 raise MissionError(f"line {item.line_no}: {exc}") from None
             continue
         try:
-            extras = waypoint_extras(item.command, item.p1, item.p2)
+            extras = waypoint_extras(item.command, item.p1, item.p2, item.p3)
         except MissionError as exc:
             raise MissionError(f"line {item.line_no}: {exc}") from None
         if item.frame in _RELATIVE_FRAMES:
@@ -198,7 +200,7 @@ def format_qgc_wpl(mission: Mission, home: GeoOrigin) -> str:
         lat, lon, alt = ned_to_geodetic(home, wp.north_m, wp.east_m, wp.depth_m)
         command = CMD_NAV_LOITER_TIME if wp.loiter_s > 0.0 else CMD_NAV_WAYPOINT
         rows.append(_row(len(rows) - 1, 0, FRAME_GLOBAL_RELATIVE_ALT, command, wp.loiter_s, wp.accept_radius_m,
-                         lat, lon, alt - home.alt_m))
+                         lat, lon, alt - home.alt_m, p3=wp.loiter_radius_m))
         if wp.speed_m_s > 0.0:
             rows.append(_row(len(rows) - 1, 0, FRAME_GLOBAL_RELATIVE_ALT, CMD_DO_CHANGE_SPEED, 1.0, wp.speed_m_s,
                              0.0, 0.0, 0.0))
@@ -206,6 +208,6 @@ def format_qgc_wpl(mission: Mission, home: GeoOrigin) -> str:
 
 
 def _row(index: int, current: int, frame: int, command: int, p1: float, p2: float, lat: float, lon: float,
-         alt: float) -> str:
+         alt: float, p3: float = 0.0) -> str:
     return "\t".join([str(index), str(current), str(frame), str(command), f"{p1:.6f}", f"{p2:.6f}",
-                      "0.000000", "0.000000", f"{lat:.10f}", f"{lon:.10f}", f"{alt:.6f}", "1"])
+                      f"{p3:.6f}", "0.000000", f"{lat:.10f}", f"{lon:.10f}", f"{alt:.6f}", "1"])

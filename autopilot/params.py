@@ -132,6 +132,10 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_M_QD", "1/s^2", -10.0, 10.0, -0.1361040458, "pitch model: dq/dt per stern plane"),
     ParamDef("NAV_FS_MASK", "bits", 0, 31, 27, "health flags that take the failsafe (docs/navigation.md)",
              integer=True),
+    # loiter (autopilot/loiter.py, docs/guidance.md "Loiter"): NAV_LOITER_TIME param3 overrides the radius
+    ParamDef("LOIT_RAD_M", "m", -500.0, 500.0, 0.0,
+             "loiter radius, + clockwise, - counter (0: 2.5 x WP_TURN_R_M, cw)"),
+    ParamDef("LOIT_LA_M", "m", 1.0, 200.0, 10.0, "loiter look-ahead on the radial error"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

@@ -14,14 +14,16 @@ and their _INT variants 5, 6 (in either message: MISSION_ITEM_INT carries degE7,
 and 178 (DO_CHANGE_SPEED, any frame, no position). Relative frames: alt is metres above home, depth = -alt.
 Absolute frames: alt is metres on home's datum, depth = home alt - alt. For a waypoint: param1 hold time (s,
 the vehicle circles), param2 acceptance radius (m, 0 = automatic from the turn); param3, param4 (pass radius,
-yaw; QGC sends NaN for yaw) are not used; autocontinue must be 1. NAV_LOITER_TIME: param1 = time. The rules are
+yaw; QGC sends NaN for yaw) are not used; autocontinue must be 1. NAV_LOITER_TIME: param1 = time, param3 = the
+circle's radius (+ clockwise, - counter-clockwise, 0 = LOIT_RAD_M). The rules are
 autopilot/mission_items.py's (the mission file reads the same). Item 0 (home) must be a NAV_WAYPOINT.
 Each refusal is an `ItemFault` with the MAV_MISSION_RESULT code a ground station expects and a text
 naming the item and the field.
 
 Download items are normalised: the waypoints from item 0, in frame 6 (GLOBAL_RELATIVE_ALT_INT) in
 MISSION_ITEM_INT and 3 (GLOBAL_RELATIVE_ALT) in the legacy MISSION_ITEM, depth as negative relative
-altitude, param1 = hold / loiter time, param2 = the acceptance radius given (0 = automatic), param3..4 = 0,
+altitude, param1 = hold / loiter time, param2 = the acceptance radius given (0 = automatic), param3 = the
+loiter radius given (NAV_LOITER_TIME; else 0), param4 = 0,
 item 0 current, a DO_CHANGE_SPEED after each waypoint that sets a speed: what the vehicle will fly,
 whatever the upload used (MAVSDK's mission plugin downloads frame 6 only). A DO_CHANGE_SPEED is an item
 but not a waypoint, so item numbers past one are no longer the waypoint's index.
@@ -30,7 +32,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from pymavlink.dialects.v20 import common as mavlink
 
@@ -159,9 +161,10 @@ def waypoint_from_item(item: WireItem, home: GeoOrigin) -> tuple[object | None, 
     if fault is not None:
         return None, fault
     try:
-        extras = waypoint_extras(item.command, item.param1, item.param2)
+        extras = waypoint_extras(item.command, item.param1, item.param2, item.param3)
     except MissionError as exc:
-        code = MISSION_INVALID_PARAM1 if "param1" in str(exc) else mavlink.MAV_MISSION_INVALID_PARAM2
+        code = MISSION_INVALID_PARAM1 if "param1" in str(exc) else mavlink.MAV_MISSION_INVALID_PARAM3 \
+            if "param3" in str(exc) else mavlink.MAV_MISSION_INVALID_PARAM2
         return None, ItemFault(code, f"{name}: {exc}")
     if item.autocontinue != 1:
         return None, ItemFault(MISSION_INVALID, f"{name}: autocontinue {item.autocontinue} not supported, must be 1")
@@ -191,7 +194,7 @@ def mission_from_points(points: list, first_seq: int = 1) -> tuple[Mission | Non
             continue
         if pending is not None:
             p = Waypoint(*p) if not isinstance(p, Waypoint) else p
-            p = Waypoint(p.north_m, p.east_m, p.depth_m, p.accept_radius_m, pending, p.loiter_s)
+            p = replace(p, speed_m_s=pending)
             pending = None
         waypoints.append(p)
     try:
@@ -218,7 +221,8 @@ def items_of_mission(mission: Mission | None, home: GeoOrigin) -> tuple:
         command = CMD_NAV_LOITER_TIME if wp.loiter_s > 0.0 else CMD_NAV_WAYPOINT
         items.append(WireItem(seq=len(items), frame=mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, command=command,
                               current=1 if not items else 0, autocontinue=1, param1=wp.loiter_s,
-                              param2=wp.accept_radius_m if command == CMD_NAV_WAYPOINT else 0.0, param3=0.0,
+                              param2=wp.accept_radius_m if command == CMD_NAV_WAYPOINT else 0.0,
+                              param3=wp.loiter_radius_m if command == CMD_NAV_LOITER_TIME else 0.0,
                               param4=0.0, lat_deg=lat, lon_deg=lon, alt_m=alt - home.alt_m))
         if wp.speed_m_s > 0.0:
             items.append(WireItem(seq=len(items), frame=mavlink.MAV_FRAME_MISSION, command=CMD_DO_CHANGE_SPEED,
