@@ -351,8 +351,9 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
     stop = False
     if seq.loiter_left > 0 or (seq.mission_complete and cfg.end_action == MIS_END_LOITER):
         k = len(cfg.loiter_laws) - 1 if seq.mission_complete else seq.leg_index   # the waypoint circled
+        c_n, c_e = (cur.cn_hat_m_s, cur.ce_hat_m_s) if cfg.cur.enabled else (ar.zero, ar.zero)
         psi_com, _ = loiter_step(cfg.loiter_laws[k], *cfg.loiter_centres[k], north, east, wrap_pi(ar, numbers[5]),
-                                 cur.cn_hat_m_s, cur.ce_hat_m_s, u_com, inv_u)
+                                 c_n, c_e, u_com, inv_u)
     elif seq.mission_complete and cfg.end_action == MIS_END_SURFACE:
         theta_com, u_com, stop = cfg.rise_theta_rad, ar.zero, True
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,

@@ -22,7 +22,8 @@ Per frame only multiply, add and compare: 1/R, 1/Delta and the limit are configu
 inverse square root (LOITER_NEWTON_STEPS steps) from a first guess picked by comparing |u|^2 with powers of 4,
 so it holds from R/16 to 16 R (beyond: the guess of the last bucket, and delta at its limit by its sign);
 sin/cos/asin are arith.py's polynomials, atan the LOS law's. delta is asin(cross(h, h_d)) while the two vectors
-are within 44 deg (asin's domain), else the limit toward h_d (toward lam when h_d is straight behind).
+are within 44 deg (asin's domain), else the limit toward h_d (toward lam when h_d is within 3 deg of straight
+behind).
 Within R/16 of the centre the radial direction is not defined: the law turns at the limit toward lam, which
 carries the vehicle out onto the circle. The law has no state: it runs again from scratch each frame.
 """
@@ -55,6 +56,7 @@ class LoiterParams:
     bucket_edges: tuple       # |u|^2 thresholds 4^k, k = -LOITER_BUCKETS+1 .. LOITER_BUCKETS
     bucket_guess: tuple       # 1/sqrt(2 * 4^k): first guess of 1/|u| per bucket (one more than the edges)
     small_u2: Any             # |u|^2 below which the radial direction is not defined ((1/16)^2)
+    behind_sin: Any           # |sin| of "straight behind" (within 3 deg): turn toward lam there
     half: Any
     three_halves: Any
 
@@ -88,7 +90,8 @@ def make_loiter_params(ar: Arith, radius_m: float, lookahead_m: float, limit_deg
                         inv_delta_per_m=ar.num(1.0 / lookahead_m), limit_rad=ar.num(math.radians(limit_deg)),
                         ff_over_r=ar.num(lead_s / radius_m),
                         clockwise=bool(clockwise), atan_coeffs=ar.vec(ATAN_COEFFS), bucket_edges=ar.vec(edges),
-                        bucket_guess=ar.vec(guesses), small_u2=ar.num(1.0 / 256.0), half=ar.num(0.5),
+                        bucket_guess=ar.vec(guesses), small_u2=ar.num(1.0 / 256.0),
+                        behind_sin=ar.num(math.sin(math.radians(3.0))), half=ar.num(0.5),
                         three_halves=ar.num(1.5))
 
 
@@ -144,7 +147,7 @@ def loiter_step(p: LoiterParams, centre_n_m, centre_e_m, north_m, east_m, headin
         lead = lam * p.ff_over_r * (u_m_s + current_n_m_s * dn + current_e_m_s * de)
         delta, saturated = clamp_sym(delta + lead, p.limit_rad)
     else:
-        toward = sin_d if abs(sin_d) > ar.zero else lam
+        toward = lam if cos_d < ar.zero and abs(sin_d) < p.behind_sin else sin_d
         delta, saturated = (p.limit_rad if toward > ar.zero else -p.limit_rad), True
     info = LoiterInfo(radial_error_m=err, beta_rad=beta, crab_rad=crab, delta_rad=delta, saturated=saturated)
     return wrap_pi(ar, heading_rad + delta), info

@@ -40,11 +40,23 @@ def test_hold_keeps_the_last_course_at_cruise_speed():
 
 
 @pytest.mark.parametrize("arith", ["float", "fixed"])
-def test_loiter_at_the_end_circles_at_the_heading_limit(arith):
+def test_loiter_at_the_end_turns_out_at_the_heading_limit_from_the_centre(arith):
     cfg, state = on_last_leg(arith, MIS_END_ACT=2)
     _, state, info = frame_step(cfg, state, nav(599.0, 300.0, 40.0, heading=0.3))
     assert info.mission_complete
     assert info.psi_com_rad == pytest.approx(0.3 + math.radians(45.0), abs=1e-3)
+
+
+@pytest.mark.parametrize("arith", ["float", "fixed"])
+def test_loiter_at_the_end_follows_its_circle_about_the_last_waypoint(arith):
+    cfg, state = on_last_leg(arith, MIS_END_ACT=2, LOIT_RAD_M=40.0, GUID_CUR_FF=0)   # no crab from the jump
+    _, state, info = frame_step(cfg, state, nav(598.0, 300.0, 40.0))         # captured: complete
+    radius_n = 600.0 + 40.0                                                   # north of D, heading east: on course
+    _, _, info = frame_step(cfg, state, nav(radius_n, 300.0, 40.0, heading=math.pi / 2, t_us=500_000))
+    lead = 1.0 / cfg.gains.heading.h[0] * 1.5 / 40.0                          # the steady turn's lead only
+    assert info.psi_com_rad == pytest.approx(math.pi / 2 + lead, abs=2e-3)
+    _, _, info = frame_step(cfg, state, nav(radius_n + 10.0, 300.0, 40.0, heading=math.pi / 2, t_us=500_000))
+    assert info.psi_com_rad == pytest.approx(math.pi / 2 + math.radians(45.0), abs=1e-3)   # 10 m out: in, limited
 
 
 def test_a_loiter_waypoint_circles_for_its_time_then_flies_the_next_leg():
@@ -58,7 +70,7 @@ def test_a_loiter_waypoint_circles_for_its_time_then_flies_the_next_leg():
     for k in range(1, 11):
         _, state, info = frame_step(cfg, state, nav(299.0, 0.0, 10.0, heading=0.1 * k, t_us=k * 500_000))
         coms.append(info.psi_com_rad - 0.1 * k)
-    assert all(c == pytest.approx(math.radians(45.0), abs=1e-6) for c in coms[:-1])
+    assert all(c == pytest.approx(math.radians(45.0), abs=1e-6) for c in coms[:-1])   # at the centre: turn out
     assert state.seq.loiter_left == 0
     _, state, info = frame_step(cfg, state, nav(299.0, 0.0, 10.0, heading=1.1, t_us=11 * 500_000))
     assert info.psi_com_rad != pytest.approx(1.1 + math.radians(45.0), abs=1e-3)   # back on the leg's guidance
