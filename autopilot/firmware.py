@@ -142,9 +142,10 @@ class Firmware:
     def restart_from_waypoint(self, waypoint_index: int) -> None:
         """Re-fly the uploaded mission from waypoint `waypoint_index` (a ground station's MISSION_START at
         that waypoint's item after COMPLETE, autopilot/app/gcs_link.py): a transit leg from where the vehicle
-        is now to that waypoint at the speed of the leg that ends there, then the mission's legs from it on. The sequencer
-        starts on the transit leg, so nothing behind the vehicle is "captured" at once. `leg_offset` maps the
-        new legs back to the uploaded mission's (the transit is the leg that ends at the waypoint).
+        is now to that waypoint at the speed of the leg that ends there, then the mission's legs from it on.
+        The sequencer starts on the transit leg, so nothing behind the vehicle is "captured" at once.
+        `leg_offset` maps the new legs back to the uploaded mission's (the transit is the leg that ends at the
+        waypoint).
         ValueError (the reason) before the first sample, or for an index that is not a waypoint."""
         mission = self.uploaded_mission
         wps = mission.waypoints

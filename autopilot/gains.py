@@ -18,9 +18,10 @@ name (`load_gains("paper_bian_wang")`), or by a vehicle's name when it has exact
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+
+from autopilot.toml_file import parse_toml, read_text
 
 GAINS_DIR = Path(__file__).with_name("gains")
 
@@ -109,21 +110,12 @@ def load_gains(name_or_path) -> Gains:
     if not path.is_file():
         known = ", ".join(available_gains()) or "none"
         raise GainsError(f"gains {text_arg!r}: no such file {path} (shipped gains: {known})")
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise GainsError(f"gains {path}: cannot read the file ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise GainsError(f"gains {path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    return parse_gains(text, origin=str(path))
+    return parse_gains(read_text(path, GainsError, label=f"gains {path}", what="the file"), origin=str(path))
 
 
 def parse_gains(text: str, origin: str = "<text>") -> Gains:
     """Validate gains TOML text; `origin` names it in error messages."""
-    try:
-        doc = tomllib.loads(text)
-    except ValueError as exc:   # TOMLDecodeError, or an integer of more than 4300 digits
-        raise GainsError(f"gains {origin}: not valid TOML: {exc}") from None
+    doc = parse_toml(text, GainsError, label=f"gains {origin}")
     _check_keys(origin, "", doc, required=("meta", "heading", "pitch"), optional=("limits", "params"))
     return Gains(
         origin=origin,

@@ -8,7 +8,8 @@ MissionError that names the item:
 - a leg shorter than MIN_LEG_M, or with less than MIN_LEG_M horizontally (no course to steer), or
   steeper than MAX_PATH_ANGLE_DEG (a track the vehicle cannot follow by pitching);
 - a per-waypoint acceptance radius (0 = automatic from the turn) outside [0, MAX_ACCEPT_RADIUS_M], a leg speed
-  (0 = the SPD_CRUISE_M_S parameter) outside [0, MAX_LEG_SPEED_M_S], a loiter time outside [0, MAX_LOITER_S], a loiter radius beyond +-MAX_LOITER_RADIUS_M.
+  (0 = the SPD_CRUISE_M_S parameter) outside [0, MAX_LEG_SPEED_M_S], a loiter time outside [0, MAX_LOITER_S],
+  a loiter radius beyond +-MAX_LOITER_RADIUS_M.
 A waypoint's speed_m_s applies to the legs from it on until another waypoint sets one (DO_CHANGE_SPEED).
 """
 from __future__ import annotations
@@ -122,7 +123,7 @@ def validate_waypoints(waypoints) -> None:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= top:
                 raise MissionError(f"waypoint {i}: {name} = {value!r} is outside [0, {top:g}]")
         r = wp.loiter_radius_m
-        if isinstance(r, bool) or not isinstance(r, (int, float)) or not -MAX_LOITER_RADIUS_M <= r <= MAX_LOITER_RADIUS_M:
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not abs(r) <= MAX_LOITER_RADIUS_M:
             raise MissionError(f"waypoint {i}: loiter_radius_m = {r!r} is outside [-{MAX_LOITER_RADIUS_M:g}, "
                                f"{MAX_LOITER_RADIUS_M:g}]")
     tan_max = math.tan(math.radians(MAX_PATH_ANGLE_DEG))

@@ -9,9 +9,10 @@ Degrees and knots are converted to SI here, at the edge.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+
+from hil_sim.toml_file import read_toml
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 KNOT_M_S = 1852.0 / 3600.0
@@ -100,16 +101,7 @@ def load_scenario(name_or_path: str) -> Scenario:
     path = scenario_path(name_or_path)
     if not path.exists():
         raise ScenarioError(f"no scenario '{name_or_path}' (known: {', '.join(available_scenarios())})")
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read the scenario file ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    try:
-        data = tomllib.loads(text)
-    except ValueError as exc:   # TOMLDecodeError, or an integer of more than 4300 digits
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    data = read_toml(path, ScenarioError, label=str(path), what="the scenario file")
     _check_table(data, "", path)
     for section in ("home", "start", "current"):
         _check_table(data[section], section, path)

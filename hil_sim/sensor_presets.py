@@ -11,9 +11,10 @@ are refused.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
+
+from hil_sim.toml_file import read_toml
 
 PLANT_STEP_US = 10_000
 
@@ -145,12 +146,7 @@ def load_sensor_spec(name_or_path: str) -> SensorSpec | None:
     if path.suffix != ".toml":
         raise SensorSpecError(f"--sensors {name_or_path!r}: not a preset ({', '.join(PRESET_NAMES)}) "
                               f"nor a .toml file")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise SensorSpecError(f"sensor file {path}: cannot read it ({exc.strerror})") from None
-    except (ValueError, UnicodeDecodeError) as exc:
-        raise SensorSpecError(f"sensor file {path}: not valid TOML: {exc}") from None
+    data = read_toml(path, SensorSpecError, label=f"sensor file {path}", what="it")
     names = [f.name for f in fields(SensorSpec) if f.name != "name"]
     for key in data:
         if key not in names:

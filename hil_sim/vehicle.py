@@ -9,13 +9,14 @@ per load, so the plant never factorises anything per step.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
+
+from hil_sim.toml_file import read_toml
 
 VEHICLE_DIR = Path(__file__).resolve().parent / "vehicles"
 
@@ -119,16 +120,8 @@ def available_vehicles() -> list[str]:
 def load_vehicle(name_or_path: str | Path) -> Vehicle:
     """Read, validate and build a vehicle. Raises VehicleFileError (naming file and key) on any defect."""
     path = vehicle_path(name_or_path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        known = ", ".join(available_vehicles())
-        raise VehicleFileError(f"{path}: cannot read the vehicle file ({exc.strerror}); "
-                               f"shipped vehicles: {known}") from exc
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except (ValueError, UnicodeDecodeError) as exc:   # TOMLDecodeError, or an integer of > 4300 digits
-        raise VehicleFileError(f"{path}: not valid TOML: {exc}") from exc
+    data = read_toml(path, VehicleFileError, label=str(path), what="the vehicle file",
+                     hint=f"; shipped vehicles: {', '.join(available_vehicles())}")
     return _build(_Reader(path), data)
 
 

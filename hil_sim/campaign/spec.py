@@ -7,11 +7,11 @@ Paths (scenario files, missions, vehicle and gains files) are relative to the sp
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from hil_sim.campaign.sensor_presets import UnknownSensorPreset, sensor_suite
+from hil_sim.toml_file import read_toml
 
 LINKS = ("inproc", "udp")
 ARITHS = ("float", "fixed")
@@ -192,16 +192,7 @@ def _bars(ck: _Checker, data: dict) -> dict:
 def load_spec(path: str | Path) -> CampaignSpec:
     """Read and check a campaign spec (SpecError naming the file and key on any defect)."""
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot read the campaign spec ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise SpecError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    try:
-        data = tomllib.loads(text)
-    except ValueError as exc:
-        raise SpecError(f"{path}: not valid TOML: {' '.join(str(exc).split())}") from None
+    data = read_toml(path, SpecError, label=str(path), what="the campaign spec")
     ck = _Checker(path)
     ck.unknown(data, _TOP_KEYS, "")
     name = ck.string(data, "name", "", required=True)
