@@ -12,6 +12,7 @@ BENCHMARKS = {
     "all": ("hil_sim.bench.all", "every benchmark as its own command; --markdown FILE writes docs/benchmarks.md"),
     "campaign": ("hil_sim.bench.campaign",
                  "campaign throughput (cases/min) serial and on a process pool, and where a case's time goes"),
+    "loiter": ("hil_sim.bench.loiter", "a NAV_LOITER_TIME circle held in 0-1.5 kn of current, scored from truth"),
 }
 
 
