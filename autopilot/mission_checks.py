@@ -9,7 +9,9 @@ warnings (WARN) mean it is flown, and how it will differ from the plan:
   overshoots the next leg by about the figure named, in still water);
 - WARN: a turn that cannot be made within the waypoint's given acceptance radius (param2 smaller than the
   closest approach of the turn arc): the vehicle passes outside it;
-- WARN: a leg not longer than its end's acceptance radius (captured as soon as it starts).
+- WARN: a leg not longer than its end's acceptance radius (captured as soon as it starts);
+- WARN: a loiter (NAV_LOITER_TIME, a hold time, MIS_END_ACT 2) whose circle is tighter than the turning radius
+  WP_TURN_R_M: the vehicle cannot fly it and circles outside it.
 Waypoint numbers are the mission's (0 = the start of the first leg); a ground station adds 1 for its item.
 """
 from __future__ import annotations
@@ -17,8 +19,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from autopilot.loiter import loiter_radius_m
 from autopilot.mission import Mission
-from autopilot.params import WP_TURN_PASS_BY, ParamSet
+from autopilot.params import MIS_END_LOITER, WP_TURN_PASS_BY, ParamSet
 from autopilot.waypoints import plan_turns
 
 REFUSE = "refuse"
@@ -72,6 +75,14 @@ def mission_findings(mission: Mission, params: ParamSet) -> tuple:
         if length <= plan.accept_radius_m:
             found.append(Finding(WARN, end, f"leg {i} (waypoint {i} -> {end}): {length:.0f} m, not longer than the "
                                             f"acceptance radius {plan.accept_radius_m:.0f} m: captured at once"))
+    turn_r = params["WP_TURN_R_M"]
+    last = len(mission.waypoints) - 1
+    for i, wp in enumerate(mission.waypoints):
+        if wp.loiter_s > 0.0 or (i == last and params["MIS_END_ACT"] == MIS_END_LOITER):
+            radius = loiter_radius_m(wp.loiter_radius_m or params["LOIT_RAD_M"], turn_r)
+            if radius < turn_r:
+                found.append(Finding(WARN, i, f"waypoint {i}: loiter radius {radius:g} m is tighter than the turning "
+                                              f"radius {turn_r:g} m (WP_TURN_R_M): the circle is flown wider"))
     found.sort(key=lambda f: (f.severity != REFUSE, f.waypoint))
     return tuple(found)
 

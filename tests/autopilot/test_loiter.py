@@ -123,3 +123,17 @@ def test_each_waypoint_gets_its_item_radius_else_the_parameter_else_the_automati
     laws, _ = make_mission_loiters(get_arith("float"), Mission(waypoints=wps),
                                    ParamSet.default().with_value("LOIT_RAD_M", 60.0))
     assert [p.radius_m for p in laws] == [60.0, 25.0, 60.0]
+
+
+def test_a_loiter_tighter_than_the_turning_radius_is_warned():
+    from autopilot.mission_checks import WARN, mission_findings
+    wps = (Waypoint(0.0, 0.0, 5.0), Waypoint(100.0, 0.0, 5.0, loiter_s=60.0, loiter_radius_m=10.0),
+           Waypoint(100.0, 100.0, 5.0))
+    found = [f for f in mission_findings(Mission(waypoints=wps), ParamSet.default()) if "loiter radius" in f.text]
+    assert [(f.severity, f.waypoint) for f in found] == [(WARN, 1)] and "10 m is tighter" in found[0].text
+    end = ParamSet.default().with_values({"MIS_END_ACT": 2, "LOIT_RAD_M": -12.0})
+    found = [f for f in mission_findings(Mission.from_points([w.as_tuple() for w in wps]), end)
+             if "loiter radius" in f.text]
+    assert [f.waypoint for f in found] == [2]
+    assert not [f for f in mission_findings(Mission.from_points([w.as_tuple() for w in wps]), ParamSet.default())
+                if "loiter radius" in f.text]
