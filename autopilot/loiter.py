@@ -1,9 +1,8 @@
 """Loiter: hold a circle of radius R about a point, over the ground, in a current (NAV_LOITER_TIME, MIS_END_ACT 2).
 
-A circle-following LOS law (the circular-path case of Fossen's path-following LOS, Handbook of Marine Craft
-Hydrodynamics and Motion Control, 2nd ed., 2021, ch. 12): the course is the circle's tangent turned toward the
-circle by the arctangent of the radial error over a look-ahead distance, and the heading is that course plus the
-crab that holds it in the current observer's estimate:
+Line-of-sight path following (as for a leg, autopilot/los_guidance.py) with the circle as the path: the course
+is the circle's tangent turned toward the circle by the arctangent of the radial error over a look-ahead
+distance, and the heading is that course plus the crab that holds it in the current observer's estimate:
 
     u = (p - c) / R,  r = u / |u|,  e = (|u| - 1) R            position in radii, radial unit, radial error (+ out)
     t = lam (-r_e, r_n)                                         tangent; lam +1 clockwise seen from above, -1 counter
@@ -15,8 +14,9 @@ crab that holds it in the current observer's estimate:
     psi_com = psi + clamp(delta + ff, +-limit)
 
 T_ff is the heading controller's lag per unit turn rate: on its sliding surface sigma = h_psi psi~ + h_v v + r = 0 a
-steady turn at rate r holds psi - psi_com = -r / h_psi, so T_ff = 1 / h_psi (the gains file's heading h[0]);
-without the lead the circle is flown about T_ff U / R x Delta outside (1.3 m at R 42 m, Delta 10 m).
+steady turn at rate r holds psi - psi_com = -r / h_psi, so T_ff = 1 / h_psi (the gains file's heading h[0]).
+In still water at R 42 m the circle is flown 0.8 m outside with the lead, 1.3 m without (the sway term h_v v
+is not led).
 
 Per frame only multiply, add and compare: 1/R, 1/Delta and the limit are configuration; 1/|u| is Newton's
 inverse square root (LOITER_NEWTON_STEPS steps) from a first guess picked by comparing |u|^2 with powers of 4,
@@ -38,7 +38,7 @@ from autopilot.los_guidance import ATAN_COEFFS, atan_unit
 
 LOITER_NEWTON_STEPS = 5
 LOITER_BUCKETS = 4            # powers of 4 of |u|^2 each side of 1: |u| from 1/16 to 16
-LOITER_RADIUS_FACTOR = 2.5    # automatic radius = this x the turning radius (the margin for 1.5 kn: docs/guidance.md)
+LOITER_RADIUS_FACTOR = 2.5    # automatic radius = this x the turning radius: 42 m, held in 1.5 kn (docs/guidance.md)
 
 
 @dataclass(frozen=True)
