@@ -138,6 +138,10 @@ PARAM_TABLE: tuple = (
              "dead-reckoning velocity error (heading bias, DVL scale) that turns with the vehicle"),
     ParamDef("NAV_ATT_TURN_FR", "-", 0.0, 1.0, 0.01,
              "attitude filters: fraction of a manoeuvre's rate the filtered rate may miss"),
+    # loiter (autopilot/loiter.py, docs/guidance.md "Loiter"): NAV_LOITER_TIME param3 overrides the radius
+    ParamDef("LOIT_RAD_M", "m", -500.0, 500.0, 0.0,
+             "loiter radius, + clockwise, - counter (0: 2.5 x WP_TURN_R_M, cw)"),
+    ParamDef("LOIT_LA_M", "m", 1.0, 200.0, 10.0, "loiter look-ahead on the radial error"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs
