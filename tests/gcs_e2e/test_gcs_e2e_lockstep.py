@@ -77,7 +77,7 @@ def session(tmp_path_factory):
             s.wait_recorded("ATTITUDE", timeout_s=5, after=start)
             start = s.mark()
         facts["arm_ack"] = s.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1.0)
-        facts["reached_d"] = s.wait_recorded("MISSION_ITEM_REACHED", lambda m: m.seq == 4, timeout_s=30)
+        facts["reached_d"] = s.wait_recorded("MISSION_ITEM_REACHED", lambda m: m.seq == 3, timeout_s=30)
     facts["session"] = s
     facts["texts"] = s.statustexts()
     with open(out / "frames.csv", newline="") as fh:
@@ -109,6 +109,7 @@ def test_nav_controller_output_carries_each_frames_cross_track_error_d1(session)
 
 def test_waypoints_reached_are_announced_once_each_with_mission_current_following(session):
     s = session["session"]
+    assert session["reached_d"] is not None, "D (item 3) was never announced within 30 s of the arm"
     assert [m.seq for m in s.messages("MISSION_ITEM_REACHED")] == [1, 2, 3]
     current = [m.seq for m in s.messages("MISSION_CURRENT")]
     assert current == sorted(current)
