@@ -26,8 +26,8 @@ Link loss (contract §11) is reported as FAILSAFE: HEARTBEAT custom_mode 2, one 
 event with the wall time, so a test or an operator can see when it was engaged and left.
 
 Ground station (optional, `gcs=GcsBridge`, autopilot/app/gcs_link.py): the drivers call its poll / commit /
-after_frame; `reconfigure` and `steer_to_leg` are how it changes the Firmware between frames. Disarmed
-(by the ground station), the mode is STANDBY and the answers say disarmed (the simulator then applies
+after_frame; `reconfigure`, `steer_to_leg` and `restart_from_waypoint` are how it changes the Firmware between
+frames. Disarmed (by the ground station), the mode is STANDBY and the answers say disarmed (the simulator then applies
 planes neutral, propeller stopped, which is also what the Firmware commands); with a stream and neither
 complete nor in failsafe, the mode is the bridge's (`selected_mode`: STANDBY, MISSION, HOLD, SURFACE).
 """
@@ -81,6 +81,7 @@ class EdgeCounters:
     frames_answered: int = 0
     duplicates_answered: int = 0
     samples_not_due: int = 0
+    boundaries: int = 0          # sensor mode, real time: boundary markers (stream and clock, no frame)
     streams: int = 0
     new_streams: int = 0
     answers_sent: int = 0
@@ -150,23 +151,36 @@ class HilEdge:
         self.firmware.steer_to_leg(leg_index)
         self._mission_restarted("leg_set", leg=leg_index)
 
+    def restart_from_waypoint(self, waypoint_index: int) -> None:
+        """Firmware.restart_from_waypoint (a re-flight, e.g. after COMPLETE; ValueError with the reason)."""
+        self.firmware.restart_from_waypoint(waypoint_index)
+        self.cfg = self.firmware.cfg
+        self._mission_restarted("mission_refly", waypoint=waypoint_index)
+
     def _mission_restarted(self, event: str, **details) -> None:
         self.mission_complete = False
         self.mission_complete_t_us = None
         self._event(event, **details)
 
     # ---- the task table (Firmware's bodies + the edge's I/O rows) -----------------------------------
-    def base_table(self, latch: Task) -> tuple[Task, ...]:
-        """latch (given) -> guidance -> control (both timed) -> write_outputs -> telemetry (slack)."""
+    def base_table(self, latch: Task, navigation=None) -> tuple[Task, ...]:
+        """[navigation] -> latch (given) -> guidance -> control (both timed) -> write_outputs -> telemetry
+        (slack). navigation: the navigation row's body; by default the Firmware's own when it navigates.
+        The rows call the Firmware in force when they run (a new stream may rebuild it)."""
         fw = self.firmware
-        nav = (Task("navigation", 1, BUDGET_NAV_US, fw.navigation_task),) if fw.navigation else ()
+        if navigation is None and fw.navigation:
+            navigation = fw.navigation_task
+        nav = (Task("navigation", 1, BUDGET_NAV_US, navigation),) if navigation is not None else ()
         return nav + (
             latch,
             Task("guidance", 1, BUDGET_GUIDANCE_US, self._timed_guidance),
             Task("control", 1, BUDGET_CONTROL_US, self._timed_control),
-            Task("write_outputs", 1, BUDGET_WRITE_US, fw.write_outputs),
+            Task("write_outputs", 1, BUDGET_WRITE_US, self._write_outputs),
             Task("telemetry", 1, BUDGET_TELEMETRY_US, self._telemetry, slack=True),
         )
+
+    def _write_outputs(self, frame: int, release_ns: int) -> None:
+        self.firmware.write_outputs(frame, release_ns)
 
     def _timed_guidance(self, frame: int, release_ns: int) -> None:
         p0 = self._perf_ns()
