@@ -34,6 +34,7 @@ from autopilot.gains import Gains, check_command_limits, load_gains
 from autopilot.guidance import (MODE_LOS, MODE_NAMES, GuidanceParams, GuidanceState, guidance_step,
                                 initial_guidance_state, make_guidance_params)
 from autopilot.los_guidance import LosParams, LosState, initial_los_state, los_step, make_los_params
+from autopilot.keyhole import keyhole_step
 from autopilot.mission import Mission
 from autopilot.mission_checks import mission_findings, refusals
 from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP_TURN_PASS_BY, ParamSet
@@ -213,7 +214,8 @@ def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float)
     loiter = tuple(wp.loiter_s for wp in mission.waypoints)
     plans = plan_turns(points, speeds, radii, p, loiter)
     pass_by = p["WP_TURN_MODE"] == WP_TURN_PASS_BY
-    switches = make_leg_switches(ar, plans) if pass_by or any(r > 0.0 for r in radii) else None
+    switches = (make_leg_switches(ar, plans, p["WP_KH_OUT_DEG"], math.radians(p["GUID_H_LIM_DEG"]))
+                if pass_by or any(r > 0.0 for r in radii) else None)
     inv = tuple(1.0 / u if u >= 0.2 else 0.0 for u in speeds)
     return dict(los=los, leg_u_m_s=ar.vec(speeds), leg_inv_u_s_m=ar.vec(inv), turn_plans=plans,
                 loiter_frames=tuple(int(math.ceil(t / dt_s)) for t in loiter), end_action=p["MIS_END_ACT"],
@@ -343,6 +345,8 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
         psi_crab = _leg_crab(cfg, cur, leg, inv_u)
         psi_corr, guid_h, gh_info = guidance_step(cfg.guid_h, guid_h_state, err.d1_m)
         psi_com = wrap_pi(ar, leg.psi0_rad + psi_crab - psi_corr)
+    if seq.turn_phase != 0:
+        seq, psi_com, guid_h, los_state = _keyhole(cfg, seq, numbers[5], err, cur, psi_com, guid_h, los_state)
     stop = False
     if seq.loiter_left > 0 or (seq.mission_complete and cfg.end_action == MIS_END_LOITER):
         psi_com = wrap_pi(ar, wrap_pi(ar, numbers[5]) + cfg.loiter_turn_rad)   # circle at the heading limit
@@ -350,6 +354,18 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
         theta_com, u_com, stop = cfg.rise_theta_rad, ar.zero, True
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,
                           psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab, los_state, u_com, stop)
+
+
+def _keyhole(cfg: FrameConfig, seq: SequencerState, heading, err, cur, psi_com, guid_h, los_state):
+    """A keyhole turn in progress at the waypoint that ended the previous leg: its heading command while it
+    lasts; the next leg's guidance starts from a fresh state when it ends."""
+    ar = cfg.ar
+    kt = cfg.seq.switches[seq.leg_index - 1].keyhole
+    phase, command = keyhole_step(ar, kt, seq.turn_phase, wrap_pi(ar, heading), err.d1_m, cur.cn_hat_m_s,
+                                  cur.ce_hat_m_s)
+    guid_h = initial_guidance_state(cfg.guid_h)
+    los_state = initial_los_state(cfg.los) if cfg.los is not None else None
+    return replace(seq, turn_phase=phase), psi_com if command is None else command, guid_h, los_state
 
 
 def _crab_change(cfg: FrameConfig, state: FrameState, leg: LegGeometry):

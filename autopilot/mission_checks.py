@@ -9,7 +9,9 @@ warnings (WARN) mean it is flown, and how it will differ from the plan:
   overshoots the next leg by about the figure named, in still water);
 - WARN: a turn that cannot be made within the waypoint's given acceptance radius (param2 smaller than the
   closest approach of the turn arc): the vehicle passes outside it;
-- WARN: a leg not longer than its end's acceptance radius (captured as soon as it starts).
+- WARN: a leg not longer than its end's acceptance radius (captured as soon as it starts);
+- WARN: a turn too sharp for the pass-by arc, flown as a keyhole (autopilot/keyhole.py): through the waypoint,
+  away from the turn by the angle named, then toward it, up to 2 R inside the next leg.
 Waypoint numbers are the mission's (0 = the start of the first leg); a ground station adds 1 for its item.
 """
 from __future__ import annotations
@@ -63,6 +65,12 @@ def mission_findings(mission: Mission, params: ParamSet) -> tuple:
             found.append(Finding(WARN, end, f"waypoint {end}: the {abs(plan.turn_deg):.0f} deg turn needs more leg "
                                             f"than the {plan.wheel_over_max_m:.0f} m available; expect about "
                                             f"{plan.overshoot_est_m:.0f} m past the next leg"))
+        if pass_by and plan.keyhole is not None:
+            k = plan.keyhole
+            found.append(Finding(WARN, end, f"waypoint {end}: the {abs(plan.turn_deg):.0f} deg turn is flown as a "
+                                            f"keyhole: through it, {math.degrees(k.away_rad):.0f} deg away, then "
+                                            f"{math.degrees(k.away_rad + abs(k.turn_rad)):.0f} deg onto the next leg, "
+                                            f"up to {2.0 * k.r_turn_m:.0f} m inside it"))
         given = mission.waypoints[end].accept_radius_m
         if pass_by and plan.turn_deg and 0.0 < given < plan.closest_m:
             found.append(Finding(WARN, end, f"waypoint {end}: the {abs(plan.turn_deg):.0f} deg turn passes "

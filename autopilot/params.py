@@ -132,6 +132,9 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_M_QD", "1/s^2", -10.0, 10.0, -0.1361040458, "pitch model: dq/dt per stern plane"),
     ParamDef("NAV_FS_MASK", "bits", 0, 31, 27, "health flags that take the failsafe (docs/navigation.md)",
              integer=True),
+    # keyhole turns (autopilot/keyhole.py, docs/guidance.md "Turns from the vehicle's ability")
+    ParamDef("WP_KH_OS_M", "m", 0.0, 1000.0, 5.0, "pass-by overshoot predicted beyond which a turn is a keyhole"),
+    ParamDef("WP_KH_OUT_DEG", "deg", 0.0, 90.0, 20.0, "keyhole: heading short of the next course at hand-over"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from autopilot.arith import Arith, clamp
+from autopilot.keyhole import PHASE_AWAY, KeyholePlan, KeyholeTurn, make_keyhole_turn, plan_keyhole
 from autopilot.params import WP_CAPTURE_EITHER, WP_CAPTURE_PLANE, WP_CAPTURE_SPHERE, WP_TURN_PASS_BY
 from autopilot.track_geometry import LegGeometry, TrackErrors
 
@@ -52,6 +53,8 @@ class TurnPlan:
     k_dpsi_m_rad: float = 0.0     # L_wo change per rad of (crab out - crab in): the heading change differs
     next_right_n: float = 0.0     # the next leg's right normal (its crab, per frame)
     next_right_e: float = 0.0
+    keyhole: KeyholePlan | None = None   # a turn too sharp for the pass-by arc (autopilot/keyhole.py)
+    flown_to: bool = False        # captured where it is passed closest: the plane (less the lag), inside the radius
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,8 @@ class LegSwitch:
     k_dpsi_m_rad: Any = None
     next_right_n: Any = None
     next_right_e: Any = None
+    keyhole: KeyholeTurn | None = None
+    flown_to: bool = False
 
 
 @dataclass(frozen=True)
@@ -84,6 +89,7 @@ class SequencerState:
     leg_index: int
     mission_complete: bool
     loiter_left: int = 0   # frames still to circle at the waypoint just captured (NAV_LOITER_TIME)
+    turn_phase: int = 0    # keyhole turn in progress at the waypoint just captured (autopilot/keyhole.py)
 
 
 @dataclass(frozen=True)
@@ -135,7 +141,7 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         given = radii_m[i + 1]
         if not pass_by or i == legs - 1 or loiter_s[i + 1] > 0.0:
             radius = given if given > 0.0 else (params["WP_RADIUS_M"] if not pass_by else margin)
-            plans.append(TurnPlan(0.0, 0.0, 0.0, 0.0, 0.0, radius, 0.0))
+            plans.append(TurnPlan(0.0, 0.0, 0.0, 0.0, 0.0, radius, 0.0, flown_to=pass_by))
             prev_rollout_m = 0.0
             continue
         on, oe, h_out = _course(points[i + 1], points[i + 2])
@@ -163,6 +169,18 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         # d L / d delta = R / (2 cos^2(delta/2)), signed: a crab that adds to the turn makes it longer
         # (capped at 2 R per rad, its value at 120 deg: beyond, the linear term would swamp the rest)
         k_dpsi = math.copysign(min(r_turn / (2.0 * math.cos(half) ** 2), 2.0 * r_turn), turn)
+        keyhole = None
+        if overshoot > params["WP_KH_OS_M"]:
+            keyhole = plan_keyhole(turn, math.atan2(te, tn), math.atan2(oe, on), r_turn, lag,
+                                   speeds_m_s[i + 1], spd_rat)
+        if keyhole is not None:   # through the waypoint, captured the lag before it; joins the next line at q
+            radius = given if given > 0.0 else margin
+            lag_used = min(lag, wo_max)
+            plans.append(TurnPlan(math.degrees(turn), lag_used, 0.0, 0.0, lag_used, radius, 0.0, 0.0, 0.0, rn, re,
+                                  keyhole=keyhole, flown_to=True))
+            total = keyhole.away_rad + abs(turn)
+            prev_rollout_m = max(0.0, r_turn * (2.0 * math.sin(total) - math.sin(abs(turn))))
+            continue
         plans.append(TurnPlan(math.degrees(turn), wo_used, k_n, k_e, wo_max, radius, closest, overshoot,
                               k_dpsi, rn, re))
         prev_rollout_m = r_turn * math.tan(half)
@@ -178,13 +196,16 @@ def _arc_overshoot_m(r_turn: float, start_m: float, turn_rad: float) -> float:
     return max(0.0, r_turn - (cx * nx + cy * ny))
 
 
-def make_leg_switches(ar: Arith, plans: tuple) -> tuple:
-    """The sequencer's per-leg constants from plan_turns (config time)."""
+def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0, psi_lim_rad: float = math.radians(45.0)) -> tuple:
+    """The sequencer's per-leg constants from plan_turns (config time); out_deg (WP_KH_OUT_DEG) and psi_lim_rad
+    (the heading-command offset of the forced turn) for the keyhole turns."""
     return tuple(LegSwitch(wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
                            wo_max_m=ar.num(p.wheel_over_max_m), radius_m=ar.num(p.accept_radius_m),
                            radius_sq_m2=ar.num(p.accept_radius_m * p.accept_radius_m),
                            k_dpsi_m_rad=ar.num(p.k_dpsi_m_rad), next_right_n=ar.unit(p.next_right_n),
-                           next_right_e=ar.unit(p.next_right_e)) for p in plans)
+                           next_right_e=ar.unit(p.next_right_e),
+                           keyhole=None if p.keyhole is None else make_keyhole_turn(ar, p.keyhole, out_deg, psi_lim_rad),
+                           flown_to=p.flown_to) for p in plans)
 
 
 def initial_sequencer_state() -> SequencerState:
@@ -229,8 +250,16 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
     if s.loiter_left > 0:
         return (SequencerState(s.leg_index, False, s.loiter_left - 1),
                 SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False))
-    if p.switches is not None:
-        sw = p.switches[s.leg_index]
+    if s.turn_phase != 0:   # the frame steps the keyhole turn; nothing is captured during it
+        return s, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
+    sw = p.switches[s.leg_index] if p.switches is not None else None
+    if sw is not None and sw.flown_to:
+        # where it is passed closest: the normal plane (less the lag), inside the radius; one passed outside
+        # its sphere is taken once the vehicle is a radius beyond the plane (a miss, not a hold)
+        crossed = errors.along_m >= leg.length_m - sw.wo_m
+        by_sphere = crossed and _inside(sw.radius_m, sw.radius_sq_m2, leg, north_m, east_m, depth_m)
+        by_plane = errors.along_m >= leg.length_m + sw.radius_m
+    elif sw is not None:
         if current_n_m_s is None:
             wo, radius = sw.wo_m, sw.radius_m
         else:
@@ -249,5 +278,6 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
     if reached >= p.leg_count:
         state = SequencerState(leg_index=s.leg_index, mission_complete=True)
     else:
-        state = SequencerState(leg_index=reached, mission_complete=False)
+        phase = PHASE_AWAY if sw is not None and sw.keyhole is not None else 0
+        state = SequencerState(leg_index=reached, mission_complete=False, turn_phase=phase)
     return state, SequencerInfo(reached_index=reached, by_sphere=by_sphere, by_plane=by_plane)

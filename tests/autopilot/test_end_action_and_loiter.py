@@ -27,7 +27,7 @@ def on_last_leg(arith="float", **changes):
 @pytest.mark.parametrize("arith", ["float", "fixed"])
 def test_surface_stops_the_propeller_and_sets_the_planes_to_rise(arith):
     cfg, state = on_last_leg(arith, MIS_END_ACT=1)
-    cmd, state, info = frame_step(cfg, state, nav(599.0, 300.0, 40.0, t_us=0))
+    cmd, state, info = frame_step(cfg, state, nav(600.5, 300.0, 40.0, t_us=0))
     assert info.mission_complete
     assert cmd.propeller_rpm == 0.0
     assert cmd.stern_plane_rad == pytest.approx(-math.radians(20.0), abs=1e-4)   # negative stern: nose up
@@ -35,14 +35,14 @@ def test_surface_stops_the_propeller_and_sets_the_planes_to_rise(arith):
 
 def test_hold_keeps_the_last_course_at_cruise_speed():
     cfg, state = on_last_leg(MIS_END_ACT=0)
-    cmd, _, info = frame_step(cfg, state, nav(599.0, 300.0, 40.0))
+    cmd, _, info = frame_step(cfg, state, nav(600.5, 300.0, 40.0))
     assert info.mission_complete and cmd.propeller_rpm > 1000.0 and info.psi0_rad == pytest.approx(0.0)
 
 
 @pytest.mark.parametrize("arith", ["float", "fixed"])
 def test_loiter_at_the_end_circles_at_the_heading_limit(arith):
     cfg, state = on_last_leg(arith, MIS_END_ACT=2)
-    _, state, info = frame_step(cfg, state, nav(599.0, 300.0, 40.0, heading=0.3))
+    _, state, info = frame_step(cfg, state, nav(600.5, 300.0, 40.0, heading=0.3))
     assert info.mission_complete
     assert info.psi_com_rad == pytest.approx(0.3 + math.radians(45.0), abs=1e-3)
 
@@ -52,7 +52,7 @@ def test_a_loiter_waypoint_circles_for_its_time_then_flies_the_next_leg():
     cfg = build_frame_config(Mission(waypoints=wps), ParamSet.default(), "nps_auv_u1p5")
     assert cfg.turn_plans[0].wheel_over_m == 0.0       # a loiter waypoint is flown to, not passed by
     state = initial_frame_state(cfg)
-    _, state, info = frame_step(cfg, state, nav(299.0, 0.0, 10.0, heading=0.0, t_us=0))
+    _, state, info = frame_step(cfg, state, nav(300.5, 0.0, 10.0, heading=0.0, t_us=0))
     assert info.reached_index == 1 and state.seq.loiter_left == 10
     coms = []
     for k in range(1, 11):

@@ -87,10 +87,13 @@ def test_a_speed_above_the_reachable_is_clamped_with_a_warning_naming_the_reacha
     assert cfg.leg_u_m_s == (1.8,) and cfg.speed_findings == ((0, 2.2, 1.8),)
 
 
-def test_a_sharp_turn_on_short_legs_warns_of_its_overshoot():
+def test_a_sharp_turn_on_short_legs_warns_of_its_overshoot_or_of_its_keyhole():
     m = Mission.from_points([(0.0, 0.0, 5.0), (120.0, 0.0, 5.0), (0.0, 15.0, 5.0)])   # about 173 deg
-    found = mission_findings(m, ParamSet.default())
+    found = mission_findings(m, ParamSet.default().with_value("WP_KH_OS_M", 1000.0))   # keyholes off
     assert any(f.severity == WARN and f.waypoint == 1 and "past the next leg" in f.text for f in found)
+    found = mission_findings(m, ParamSet.default())
+    assert any(f.severity == WARN and f.waypoint == 1 and "flown as a keyhole" in f.text for f in found)
+    assert not any("past the next leg" in f.text for f in found)
 
 
 def test_a_radius_the_turn_cannot_keep_is_warned():

@@ -25,7 +25,7 @@ def frame(fw, sample):
 def completed_firmware():
     fw = Firmware(build_frame_config(Mission.from_points(PAPER), ParamSet.default(), "nps_auv_u1p5"))
     fw.state = fw.state.__class__(**{**fw.state.__dict__, "seq": fw.state.seq.__class__(2, False)})
-    info = frame(fw, nav(598.0, 300.0, 40.0, 0))
+    info = frame(fw, nav(600.5, 300.0, 40.0, 0))
     assert info.mission_complete
     return fw
 

@@ -54,8 +54,9 @@ def test_a_turn_that_does_not_fit_on_its_leg_is_clamped_and_its_overshoot_predic
     assert plan.wheel_over_m == pytest.approx(plan.wheel_over_max_m) and plan.wheel_over_max_m == pytest.approx(60.0)
     assert plan.overshoot_est_m > 1.0
     # a 180 deg reversal onto the same line: no wheel-over helps, the arc ends a turning diameter away
-    rev = plan_turns([(0.0, 0.0, 5.0), (300.0, 0.0, 5.0), (0.0, 0.1, 5.0)], (1.5, 1.5), (0.0,) * 3, DEFAULT)[0]
-    assert rev.overshoot_est_m == pytest.approx(2 * R, abs=0.5)
+    no_keyhole = DEFAULT.with_value("WP_KH_OS_M", 1000.0)
+    rev = plan_turns([(0.0, 0.0, 5.0), (300.0, 0.0, 5.0), (0.0, 0.1, 5.0)], (1.5, 1.5), (0.0,) * 3, no_keyhole)[0]
+    assert rev.overshoot_est_m == pytest.approx(2 * R, abs=0.5) and rev.keyhole is None
 
 
 def test_a_current_carrying_the_vehicle_past_the_next_leg_starts_the_turn_earlier():
