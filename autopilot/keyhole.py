@@ -39,7 +39,7 @@ from typing import Any
 from autopilot.arith import Arith, sin_cos_approx, wrap_pi
 
 PHASE_NONE, PHASE_AWAY, PHASE_TOWARD = 0, 1, 2
-ALPHA_MAX_RAD = math.radians(135.0)   # beyond, the turn is not sharp enough for a keyhole through W
+ALPHA_MAX_RAD = math.radians(150.0)   # beyond, the turn is not sharp enough for a keyhole through W
 
 
 @dataclass(frozen=True)

@@ -162,6 +162,9 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         # the wheel-over point must lie after the roll-out of the previous turn onto this leg
         wo_max = max(0.5 * h_in, h_in - prev_rollout_m)
         wo_used = min(wo, wo_max)
+        # the current moves the point by at most WP_WO_SHIFT_R turning radii (a sharp turn's drift across the
+        # next leg would otherwise take most of the leg: along it, the next line comes nearer by sin(delta) only)
+        wo_max = min(wo_max, wo_used + params["WP_WO_SHIFT_R"] * r_turn)
         if wo_used < wo:   # clamped: the arc starts later and passes nearer (sqrt(L^2 + R^2) - R)
             closest = math.hypot(max(wo_used - lag, 0.0), r_turn) - r_turn
         radius = given if given > 0.0 else min(closest + margin, wo_used)
@@ -169,11 +172,9 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         # d L / d delta = R / (2 cos^2(delta/2)), signed: a crab that adds to the turn makes it longer
         # (capped at 2 R per rad, its value at 120 deg: beyond, the linear term would swamp the rest)
         k_dpsi = math.copysign(min(r_turn / (2.0 * math.cos(half) ** 2), 2.0 * r_turn), turn)
-        keyhole = None
-        if overshoot > params["WP_KH_OS_M"]:
-            keyhole = plan_keyhole(turn, math.atan2(te, tn), math.atan2(oe, on), r_turn, lag,
-                                   speeds_m_s[i + 1], spd_rat)
-        if keyhole is not None:   # through the waypoint, captured the lag before it; joins the next line at q
+        keyhole = plan_keyhole(turn, math.atan2(te, tn), math.atan2(oe, on), r_turn, lag, speeds_m_s[i + 1],
+                               spd_rat)
+        if keyhole is not None and overshoot > params["WP_KH_OS_M"]:   # through the waypoint, captured the lag before it; joins the next line at q
             radius = given if given > 0.0 else margin
             lag_used = min(lag, wo_max)
             plans.append(TurnPlan(math.degrees(turn), lag_used, 0.0, 0.0, lag_used, radius, 0.0, 0.0, 0.0, rn, re,
@@ -181,8 +182,9 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
             total = keyhole.away_rad + abs(turn)
             prev_rollout_m = max(0.0, r_turn * (2.0 * math.sin(total) - math.sin(abs(turn))))
             continue
+        # a keyhole, when there is one, is flown instead once the current would move the point beyond wo_max
         plans.append(TurnPlan(math.degrees(turn), wo_used, k_n, k_e, wo_max, radius, closest, overshoot,
-                              k_dpsi, rn, re))
+                              k_dpsi, rn, re, keyhole=keyhole))
         prev_rollout_m = r_turn * math.tan(half)
     return tuple(plans)
 
@@ -223,13 +225,19 @@ def inside_sphere(p: SequencerParams, leg: LegGeometry, north_m, east_m, depth_m
     return dn * dn + de * de + dd * dd <= p.radius_sq_m2
 
 
-def _inside(radius_m, radius_sq_m2, leg: LegGeometry, north_m, east_m, depth_m) -> bool:
+def _inside(radius_m, radius_sq_m2, leg: LegGeometry, north_m, east_m, depth_m, box_only: bool = False) -> bool:
     dn = north_m - leg.b_n
     de = east_m - leg.b_e
     dd = depth_m - leg.b_d
     if abs(dn) > radius_m or abs(de) > radius_m or abs(dd) > radius_m:
         return False
-    return dn * dn + de * de + dd * dd <= radius_sq_m2
+    return box_only or dn * dn + de * de + dd * dd <= radius_sq_m2
+
+
+def _wheel_over_raw_m(sw: LegSwitch, current_n_m_s, current_e_m_s, crab_change_rad):
+    """L_wo in the estimated current before its clamp."""
+    wo = sw.wo_m + sw.k_n_s * current_n_m_s + sw.k_e_s * current_e_m_s
+    return wo if crab_change_rad is None else wo + sw.k_dpsi_m_rad * crab_change_rad
 
 
 def wheel_over_m(ar: Arith, sw: LegSwitch, current_n_m_s, current_e_m_s, crab_change_rad=None):
@@ -259,6 +267,13 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
         crossed = errors.along_m >= leg.length_m - sw.wo_m
         by_sphere = crossed and _inside(sw.radius_m, sw.radius_sq_m2, leg, north_m, east_m, depth_m)
         by_plane = errors.along_m >= leg.length_m + sw.radius_m
+    elif sw is not None and sw.keyhole is not None and current_n_m_s is not None and \
+            _wheel_over_raw_m(sw, current_n_m_s, current_e_m_s, crab_change_rad) > sw.wo_max_m:
+        # the current would push the wheel-over point past its bound: fly the keyhole (through the waypoint)
+        crossed = errors.along_m >= leg.length_m - sw.keyhole.lag_m
+        by_sphere = crossed and _inside(sw.keyhole.lag_m + sw.keyhole.r_turn_m, None, leg, north_m, east_m,
+                                        depth_m, box_only=True)
+        by_plane = errors.along_m >= leg.length_m
     elif sw is not None:
         if current_n_m_s is None:
             wo, radius = sw.wo_m, sw.radius_m
