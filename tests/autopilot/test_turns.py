@@ -56,7 +56,7 @@ def test_a_turn_that_does_not_fit_on_its_leg_is_clamped_and_its_overshoot_predic
     # a 180 deg reversal onto the same line: no wheel-over helps, the arc ends a turning diameter away
     no_keyhole = DEFAULT.with_value("WP_KH_OS_M", 1000.0)
     rev = plan_turns([(0.0, 0.0, 5.0), (300.0, 0.0, 5.0), (0.0, 0.1, 5.0)], (1.5, 1.5), (0.0,) * 3, no_keyhole)[0]
-    assert rev.overshoot_est_m == pytest.approx(2 * R, abs=0.5) and rev.keyhole is None
+    assert rev.overshoot_est_m == pytest.approx(2 * R, abs=0.5) and not rev.flown_to
 
 
 def test_a_current_carrying_the_vehicle_past_the_next_leg_starts_the_turn_earlier():
