@@ -162,9 +162,6 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         # the wheel-over point must lie after the roll-out of the previous turn onto this leg
         wo_max = max(0.5 * h_in, h_in - prev_rollout_m)
         wo_used = min(wo, wo_max)
-        # the current moves the point by at most WP_WO_SHIFT_R turning radii (a sharp turn's drift across the
-        # next leg would otherwise take most of the leg: along it, the next line comes nearer by sin(delta) only)
-        wo_max = min(wo_max, wo_used + params["WP_WO_SHIFT_R"] * r_turn)
         if wo_used < wo:   # clamped: the arc starts later and passes nearer (sqrt(L^2 + R^2) - R)
             closest = math.hypot(max(wo_used - lag, 0.0), r_turn) - r_turn
         radius = given if given > 0.0 else min(closest + margin, wo_used)
@@ -174,6 +171,11 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         k_dpsi = math.copysign(min(r_turn / (2.0 * math.cos(half) ** 2), 2.0 * r_turn), turn)
         keyhole = plan_keyhole(turn, math.atan2(te, tn), math.atan2(oe, on), r_turn, lag, speeds_m_s[i + 1],
                                spd_rat)
+        if keyhole is not None:
+            # a turn sharp enough for a keyhole flies it once the current would move the wheel-over point by
+            # more than WP_WO_SHIFT_R turning radii: its drift across the next leg would otherwise take most of
+            # the leg (along this leg the next line comes nearer by sin(delta) only)
+            wo_max = min(wo_max, wo_used + params["WP_WO_SHIFT_R"] * r_turn)
         if keyhole is not None and overshoot > params["WP_KH_OS_M"]:   # through the waypoint, captured the lag before it; joins the next line at q
             radius = given if given > 0.0 else margin
             lag_used = min(lag, wo_max)
