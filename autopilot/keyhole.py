@@ -3,15 +3,16 @@
 A pass-by arc tangent to both legs starts R tan(|delta|/2) before the waypoint and passes it at
 R (1/cos(|delta|/2) - 1): beyond about 160 deg that is most of a leg and tens of metres off the waypoint, and a
 reversal onto the line it came along cannot be flown at all (the arc ends 2R off it). The keyhole (bulb,
-teardrop) turn passes through the waypoint W, turns AWAY from the turn by alpha on one full-rudder circle,
+teardrop) turn passes by the waypoint W, turns AWAY from the turn by alpha on one full-rudder circle,
 then TOWARD it through alpha + |delta| on a second circle that is tangent to the first and to the next leg's
 line, and so joins the next leg tangentially from its inside. Both circles have the radius R (WP_TURN_R_M);
 their centres are 2R apart and the second lies R inside the next line, which gives (W at the origin, the
-turn-away begun at W):
+turn-away begun the lead a = WP_KH_LEAD_M before W, so that it never crosses the next line outward):
 
-    cos(alpha + |delta|) = cos^2(|delta| / 2),   alpha + |delta| in (pi, 2 pi)
+    cos(alpha + |delta|) = (R (1 + cos delta) - a sin|delta|) / (2 R),   alpha + |delta| in (pi, 2 pi)
 
-(alpha = 90 deg for a reversal onto the same line, 100 deg for 170 deg, 124 deg for 150 deg). At the switch
+(a = 10 m: alpha = 90 deg for a reversal onto the same line, 97 deg for 170 deg, 115 deg for 150 deg, 131 deg for
+135 deg; W is passed 2.8 m off). At the switch
 between the circles the vehicle is D = R (1 - cos(alpha + |delta|)) inside the next line.
 
 Per frame (`keyhole_step`), comparisons and one heading command only; s = the turn's sign, psi = heading:
@@ -50,6 +51,7 @@ class KeyholePlan:
     away_rad: float         # alpha
     r_turn_m: float
     lag_m: float
+    lead_m: float           # the turn-away begins this far before W (the leg ends lead + lag before it)
     k_n_s_rad: float        # D change per rad of turn left per m/s of current north (s/rad)
     k_e_s_rad: float
     course_in_rad: float    # this leg's course
@@ -67,16 +69,20 @@ class KeyholeTurn:
     out_half_rad: Any       # (alpha + |delta|)/2 - beta
     r_turn_m: Any
     lag_m: Any
+    lead_m: Any
     k_n_s_rad: Any
     k_e_s_rad: Any
     turn_rad: Any           # s * psi_lim: the forced turn's heading command offset
     two_pi: Any
 
 
-def away_angle_rad(turn_rad: float) -> float:
-    """alpha of the keyhole through W for a course change delta (rad): 2 pi - |delta| - acos(cos^2(delta/2))."""
+def away_angle_rad(turn_rad: float, r_turn_m: float, lead_m: float) -> float:
+    """alpha of the keyhole for a course change delta (rad), begun lead_m before W (nan if there is none)."""
     d = abs(turn_rad)
-    return 2.0 * math.pi - d - math.acos(math.cos(d / 2.0) ** 2)
+    c = (r_turn_m * (1.0 + math.cos(d)) - lead_m * math.sin(d)) / (2.0 * r_turn_m)
+    if not -1.0 <= c <= 1.0:
+        return math.nan
+    return 2.0 * math.pi - d - math.acos(c)
 
 
 def switch_inside_m(r_turn_m: float, lag_m: float, turn_left_rad: float) -> float:
@@ -86,17 +92,17 @@ def switch_inside_m(r_turn_m: float, lag_m: float, turn_left_rad: float) -> floa
 
 
 def plan_keyhole(turn_rad: float, course_in_rad: float, course_out_rad: float, r_turn_m: float, lag_m: float,
-                 speed_m_s: float, spd_rat: float) -> KeyholePlan | None:
+                 speed_m_s: float, spd_rat: float, lead_m: float = 0.0) -> KeyholePlan | None:
     """The keyhole for this turn, or None when its turn-away would exceed ALPHA_MAX_RAD (a turn this mild is
     flown pass-by)."""
-    alpha = away_angle_rad(turn_rad)
+    alpha = away_angle_rad(turn_rad, r_turn_m, lead_m)
     if not 0.0 < alpha <= ALPHA_MAX_RAD:
         return None
     s = 1.0 if turn_rad >= 0.0 else -1.0
     t_per_rad = r_turn_m / (max(speed_m_s, 0.1) * spd_rat)
     rn, re = -math.sin(course_out_rad), math.cos(course_out_rad)     # the next leg's right normal
     # current toward the outside of the next line: -s (c . right); its drift during the turn is started inside
-    return KeyholePlan(turn_rad, alpha, r_turn_m, lag_m, -s * rn * t_per_rad, -s * re * t_per_rad,
+    return KeyholePlan(turn_rad, alpha, r_turn_m, lag_m, lead_m, -s * rn * t_per_rad, -s * re * t_per_rad,
                        course_in_rad, course_out_rad)
 
 
@@ -108,7 +114,7 @@ def make_keyhole_turn(ar: Arith, k: KeyholePlan, out_deg: float, psi_lim_rad: fl
                        mid_heading_rad=ar.num(wrap(k.course_in_rad + s * (abs(k.turn_rad) - k.away_rad) / 2.0)),
                        out_heading_rad=ar.num(wrap(k.course_out_rad)),
                        out_half_rad=ar.num(total / 2.0 - math.radians(out_deg)), r_turn_m=ar.num(k.r_turn_m),
-                       lag_m=ar.num(k.lag_m), k_n_s_rad=ar.num(k.k_n_s_rad), k_e_s_rad=ar.num(k.k_e_s_rad),
+                       lag_m=ar.num(k.lag_m), lead_m=ar.num(k.lead_m), k_n_s_rad=ar.num(k.k_n_s_rad), k_e_s_rad=ar.num(k.k_e_s_rad),
                        turn_rad=ar.num(s * psi_lim_rad), two_pi=ar.num(2.0 * math.pi))
 
 

@@ -72,6 +72,8 @@ class LegSwitch:
     next_right_e: Any = None
     keyhole: KeyholeTurn | None = None
     flown_to: bool = False
+    gate_m: Any = None        # flown-to and keyhole capture: inside this sphere at the plane
+    gate_sq_m2: Any = None
 
 
 @dataclass(frozen=True)
@@ -170,16 +172,16 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         # (capped at 2 R per rad, its value at 120 deg: beyond, the linear term would swamp the rest)
         k_dpsi = math.copysign(min(r_turn / (2.0 * math.cos(half) ** 2), 2.0 * r_turn), turn)
         keyhole = plan_keyhole(turn, math.atan2(te, tn), math.atan2(oe, on), r_turn, lag, speeds_m_s[i + 1],
-                               spd_rat)
+                               spd_rat, params["WP_KH_LEAD_M"])
         if keyhole is not None:
             # a turn sharp enough for a keyhole flies it once the current would move the wheel-over point by
             # more than WP_WO_SHIFT_R turning radii: its drift across the next leg would otherwise take most of
             # the leg (along this leg the next line comes nearer by sin(delta) only)
             wo_max = min(wo_max, wo_used + params["WP_WO_SHIFT_R"] * r_turn)
-        if keyhole is not None and overshoot > params["WP_KH_OS_M"]:   # through the waypoint, captured the lag before it; joins the next line at q
+        if keyhole is not None and overshoot > params["WP_KH_OS_M"] and h_in > keyhole.lead_m + lag:   # through the waypoint, captured the lag before it; joins the next line at q
             radius = given if given > 0.0 else margin
-            lag_used = min(lag, wo_max)
-            plans.append(TurnPlan(math.degrees(turn), lag_used, 0.0, 0.0, lag_used, radius, 0.0, 0.0, 0.0, rn, re,
+            end = keyhole.lead_m + lag
+            plans.append(TurnPlan(math.degrees(turn), end, 0.0, 0.0, end, radius, 0.0, 0.0, 0.0, rn, re,
                                   keyhole=keyhole, flown_to=True))
             total = keyhole.away_rad + abs(turn)
             prev_rollout_m = max(0.0, r_turn * (2.0 * math.sin(total) - math.sin(abs(turn))))
@@ -209,7 +211,15 @@ def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0, psi_lim_ra
                            k_dpsi_m_rad=ar.num(p.k_dpsi_m_rad), next_right_n=ar.unit(p.next_right_n),
                            next_right_e=ar.unit(p.next_right_e),
                            keyhole=None if p.keyhole is None else make_keyhole_turn(ar, p.keyhole, out_deg, psi_lim_rad),
-                           flown_to=p.flown_to) for p in plans)
+                           flown_to=p.flown_to, gate_m=ar.num(_gate_m(p)), gate_sq_m2=ar.num(_gate_m(p) ** 2))
+                 for p in plans)
+
+
+def _gate_m(p: TurnPlan) -> float:
+    """The sphere a flown-to or keyhole end is captured in at its plane: the radius, at the plane's distance
+    before the waypoint (lead + lag of a keyhole, nothing for the last waypoint)."""
+    before = p.wheel_over_m if p.flown_to or p.keyhole is None else p.keyhole.lead_m + p.keyhole.lag_m
+    return math.hypot(before, p.accept_radius_m)
 
 
 def initial_sequencer_state() -> SequencerState:
@@ -267,14 +277,13 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
         # where it is passed closest: the normal plane (less the lag), inside the radius; one passed outside
         # its sphere is taken once the vehicle is a radius beyond the plane (a miss, not a hold)
         crossed = errors.along_m >= leg.length_m - sw.wo_m
-        by_sphere = crossed and _inside(sw.radius_m, sw.radius_sq_m2, leg, north_m, east_m, depth_m)
+        by_sphere = crossed and _inside(sw.gate_m, sw.gate_sq_m2, leg, north_m, east_m, depth_m)
         by_plane = errors.along_m >= leg.length_m + sw.radius_m
     elif sw is not None and sw.keyhole is not None and current_n_m_s is not None and \
             _wheel_over_raw_m(sw, current_n_m_s, current_e_m_s, crab_change_rad) > sw.wo_max_m:
         # the current would push the wheel-over point past its bound: fly the keyhole (through the waypoint)
-        crossed = errors.along_m >= leg.length_m - sw.keyhole.lag_m
-        by_sphere = crossed and _inside(sw.keyhole.lag_m + sw.keyhole.r_turn_m, None, leg, north_m, east_m,
-                                        depth_m, box_only=True)
+        crossed = errors.along_m >= leg.length_m - sw.keyhole.lead_m - sw.keyhole.lag_m
+        by_sphere = crossed and _inside(sw.gate_m, sw.gate_sq_m2, leg, north_m, east_m, depth_m)
         by_plane = errors.along_m >= leg.length_m
     elif sw is not None:
         if current_n_m_s is None:

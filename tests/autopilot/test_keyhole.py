@@ -21,19 +21,23 @@ def turn_points(turn_deg, leg=250.0):
     return [(0.0, 0.0, 10.0), (leg, 0.0, 10.0), (leg + leg * math.cos(h), leg * math.sin(h), 10.0)]
 
 
-@pytest.mark.parametrize("turn_deg, away_deg", [(180.0, 90.0), (-180.0, 90.0), (170.0, 100.44), (150.0, 123.84),
-                                                (140.0, 136.72)])
-def test_turn_away_angle_from_the_two_circle_construction(turn_deg, away_deg):
-    assert math.degrees(away_angle_rad(math.radians(turn_deg))) == pytest.approx(away_deg, abs=0.01)
+@pytest.mark.parametrize("turn_deg, lead_m, away_deg", [(180.0, 0.0, 90.0), (-180.0, 10.0, 90.0), (170.0, 0.0, 100.44),
+                                                        (150.0, 0.0, 123.84), (140.0, 0.0, 136.72),
+                                                        (170.0, 10.0, 97.47), (150.0, 10.0, 115.31),
+                                                        (135.0, 10.0, 131.33)])
+def test_turn_away_angle_from_the_two_circle_construction(turn_deg, lead_m, away_deg):
+    assert math.degrees(away_angle_rad(math.radians(turn_deg), R, lead_m)) == pytest.approx(away_deg, abs=0.01)
 
 
+@pytest.mark.parametrize("lead_m", [0.0, 10.0])
 @pytest.mark.parametrize("turn_deg", [130.0, 150.0, 170.0, 180.0, -165.0])
-def test_the_two_arcs_end_on_the_next_line_heading_along_it(turn_deg):
-    # W at the origin, this leg along +x (north); fly R-arcs: away by alpha, then toward by alpha + |delta|
+def test_the_two_arcs_end_on_the_next_line_heading_along_it(turn_deg, lead_m):
+    # W at the origin, this leg along +x (north); fly R-arcs from lead_m before W: away by alpha, then toward by
+    # alpha + |delta|
     d = math.radians(turn_deg)
     s = 1.0 if d > 0 else -1.0
-    a = away_angle_rad(d)
-    x, y, psi = 0.0, 0.0, 0.0
+    a = away_angle_rad(d, R, lead_m)
+    x, y, psi = -lead_m, 0.0, 0.0
     for turn in (-s * a, s * (a + abs(d))):
         k = 1.0 if turn > 0 else -1.0        # + = right (toward +y)
         cx, cy = x - k * R * math.sin(psi), y + k * R * math.cos(psi)
@@ -57,7 +61,8 @@ def test_plan_flies_a_keyhole_where_the_pass_by_arc_would_overshoot(turn_deg, ke
     plan = plan_turns(pts, (1.5, 1.5), (0.0,) * 3, DEFAULT)[0]
     assert plan.flown_to == keyhole
     if keyhole:
-        assert plan.keyhole is not None and plan.wheel_over_m == LAG and plan.accept_radius_m == 10.0
+        assert plan.keyhole is not None and plan.wheel_over_m == pytest.approx(10.0 + LAG)
+        assert plan.accept_radius_m == 10.0
         assert plan.overshoot_est_m == 0.0
     none = plan_turns(pts, (1.5, 1.5), (0.0,) * 3, DEFAULT.with_value("WP_KH_OS_M", 1000.0))[0]
     assert not none.flown_to          # keyholes off: the pass-by arc, with its predicted overshoot
@@ -65,7 +70,7 @@ def test_plan_flies_a_keyhole_where_the_pass_by_arc_would_overshoot(turn_deg, ke
 
 def reversal_turn(arith):
     ar = get_arith(arith)
-    k = plan_keyhole(math.pi, 0.0, math.pi, R, LAG, 1.5, 0.7)
+    k = plan_keyhole(math.pi, 0.0, math.pi, R, LAG, 1.5, 0.7, 10.0)
     return ar, make_keyhole_turn(ar, k, 20.0, math.radians(45.0))
 
 
