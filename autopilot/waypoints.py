@@ -273,6 +273,7 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
     if s.turn_phase != 0:   # the frame steps the keyhole turn; nothing is captured during it
         return s, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
     sw = p.switches[s.leg_index] if p.switches is not None else None
+    keyhole = sw is not None and sw.keyhole is not None and sw.flown_to
     if sw is not None and sw.flown_to:
         # where it is passed closest: the normal plane (less the lag), inside the radius; one passed outside
         # its sphere is taken once the vehicle is a radius beyond the plane (a miss, not a hold)
@@ -281,7 +282,8 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
         by_plane = errors.along_m >= leg.length_m + sw.radius_m
     elif sw is not None and sw.keyhole is not None and current_n_m_s is not None and \
             _wheel_over_raw_m(sw, current_n_m_s, current_e_m_s, crab_change_rad) > sw.wo_max_m:
-        # the current would push the wheel-over point past its bound: fly the keyhole (through the waypoint)
+        # the current would push the wheel-over point past its bound: fly the keyhole (by the waypoint)
+        keyhole = True
         crossed = errors.along_m >= leg.length_m - sw.keyhole.lead_m - sw.keyhole.lag_m
         by_sphere = crossed and _inside(sw.gate_m, sw.gate_sq_m2, leg, north_m, east_m, depth_m)
         by_plane = errors.along_m >= leg.length_m
@@ -304,6 +306,6 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
     if reached >= p.leg_count:
         state = SequencerState(leg_index=s.leg_index, mission_complete=True)
     else:
-        phase = PHASE_AWAY if sw is not None and sw.keyhole is not None else 0
+        phase = PHASE_AWAY if keyhole else 0
         state = SequencerState(leg_index=reached, mission_complete=False, turn_phase=phase)
     return state, SequencerInfo(reached_index=reached, by_sphere=by_sphere, by_plane=by_plane)
