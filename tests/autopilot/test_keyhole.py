@@ -125,3 +125,32 @@ def test_the_last_waypoint_is_captured_at_its_normal_plane_inside_the_radius(ari
     state, info = sequencer_step(seq, initial_sequencer_state(), leg, err, n(north), n(east), n(10.0), n(0.0),
                                  n(0.0), None)
     assert state.mission_complete == captured
+
+
+def sharp_turn_sequencer(turn_deg=150.0):
+    ar = get_arith("float")
+    pts = turn_points(turn_deg)
+    plans = plan_turns(pts, (1.5, 1.5), (0.0,) * 3, DEFAULT)
+    seq = make_sequencer_params(ar, 50.0, "either", 2, make_leg_switches(ar, plans))
+    return plans[0], seq, leg_geometry(ar, pts[0], pts[1])
+
+
+@pytest.mark.parametrize("bounds, phase", [(0.0, 0), (0.5, 0), (-3.0, 0), (1.5, PHASE_AWAY), (3.0, PHASE_AWAY)])
+def test_a_sharp_turn_flies_its_keyhole_only_when_the_current_would_push_the_wheel_over_past_its_bound(
+        bounds, phase):
+    plan, seq, leg = sharp_turn_sequencer()
+    assert plan.keyhole is not None and not plan.flown_to      # 150 deg on 250 m legs: pass-by in still water
+    # a current east that moves the wheel-over point by `bounds` times its bound (one turning radius)
+    current_e_m_s = bounds * R / plan.k_e_s
+    # fly along the leg's line frame by frame (1 m steps) until the leg's end is captured
+    state = initial_sequencer_state()
+    for along in range(100, 260):
+        err = track_errors(leg, float(along), 0.0, 10.0)
+        state, info = sequencer_step(seq, state, leg, err, float(along), 0.0, 10.0, 0.0, current_e_m_s, 0.0)
+        if info.reached_index == 1:
+            break
+    assert state.leg_index == 1 and state.turn_phase == phase
+    if phase:
+        assert along == pytest.approx(250.0 - 10.0 - LAG, abs=1.0)    # the keyhole begins the lead before W
+    else:
+        assert along < 250.0 - 10.0 - LAG                            # the pass-by wheel-over point

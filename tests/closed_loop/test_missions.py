@@ -61,3 +61,21 @@ def test_survey_lanes_after_a_turn_are_flown_within_1_m_over_80_percent_of_their
     lanes = [leg for leg in flown(mission, kn, toward)["legs"][1:] if leg["length_m"] >= 200.0]
     assert len(lanes) == 3
     assert min(leg["coverage"] for leg in lanes) >= 0.80
+
+
+SHARP = [("zigzag", 0.0, 0.0), ("zigzag", 1.0, 110.0)]   # turns of 120, 150, 170 and 90 deg on 250 m legs
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mission, kn, toward", SHARP)
+def test_sharp_turns_up_to_170_deg_overshoot_the_next_leg_by_at_most_10_m_passing_every_waypoint(mission, kn,
+                                                                                                  toward):
+    s = flown(mission, kn, toward)
+    assert s["complete"] and s["all_passed"]
+    assert s["worst_overshoot_m"] <= 10.0
+
+
+@pytest.mark.slow
+def test_the_last_waypoint_is_passed_by_about_the_cross_track_error_not_on_its_sphere():
+    s = flown("zigzag", 0.0, 0.0)
+    assert s["legs"][-1]["closest_m"] <= 1.0     # captured at its normal plane (the sphere is 10 m)
