@@ -149,7 +149,9 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         on, oe, h_out = _course(points[i + 1], points[i + 2])
         cross = tn * oe - te * on
         turn = math.atan2(cross, tn * on + te * oe)
-        half = min(abs(turn) / 2.0, TURN_HALF_ANGLE_MAX_RAD)
+        # the wheel-over and the closest approach from the turn in 3-D (a pitch change too, as dive_climb's 29 deg)
+        half = min(max(abs(turn), _angle_3d_rad(points[i], points[i + 1], points[i + 2])) / 2.0,
+                   TURN_HALF_ANGLE_MAX_RAD)
         wo = r_turn * math.tan(half) + lag
         closest = r_turn * (1.0 / math.cos(half) - 1.0)
         u = max(speeds_m_s[i], 0.1)
@@ -191,6 +193,14 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
                               k_dpsi, rn, re, keyhole=keyhole))
         prev_rollout_m = r_turn * math.tan(half)
     return tuple(plans)
+
+
+def _angle_3d_rad(a, b, c) -> float:
+    """The angle between the legs a -> b and b -> c in 3-D (rad)."""
+    u = [b[k] - a[k] for k in range(3)]
+    v = [c[k] - b[k] for k in range(3)]
+    cos = sum(x * y for x, y in zip(u, v)) / (math.hypot(*u) * math.hypot(*v))
+    return math.acos(max(-1.0, min(1.0, cos)))
 
 
 def _arc_overshoot_m(r_turn: float, start_m: float, turn_rad: float) -> float:
