@@ -11,8 +11,8 @@ turn-away begun the lead a = WP_KH_LEAD_M before W, so that it never crosses the
 
     cos(alpha + |delta|) = (R (1 + cos delta) - a sin|delta|) / (2 R),   alpha + |delta| in (pi, 2 pi)
 
-(a = 10 m: alpha = 90 deg for a reversal onto the same line, 97 deg for 170 deg, 115 deg for 150 deg, 131 deg for
-135 deg; W is passed 2.8 m off). At the switch
+(a = 15 m: alpha = 90 deg for a reversal onto the same line, 96 deg for 170 deg, 111 deg for 150 deg, 125 deg for
+135 deg; W is passed 5.7 m off). At the switch
 between the circles the vehicle is D = R (1 - cos(alpha + |delta|)) inside the next line.
 
 Per frame (`keyhole_step`), comparisons and one heading command only; s = the turn's sign, psi = heading:

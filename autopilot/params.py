@@ -135,7 +135,7 @@ PARAM_TABLE: tuple = (
     # keyhole turns (autopilot/keyhole.py, docs/guidance.md "Turns from the vehicle's ability")
     ParamDef("WP_KH_OS_M", "m", 0.0, 1000.0, 5.0, "pass-by overshoot predicted beyond which a turn is a keyhole"),
     ParamDef("WP_KH_OUT_DEG", "deg", 0.0, 90.0, 20.0, "keyhole: heading short of the next course at hand-over"),
-    ParamDef("WP_KH_LEAD_M", "m", 0.0, 100.0, 10.0, "keyhole: turn-away begins this far before the waypoint"),
+    ParamDef("WP_KH_LEAD_M", "m", 0.0, 100.0, 15.0, "keyhole: turn-away begins this far before the waypoint"),
     ParamDef("WP_WO_SHIFT_R", "-", 0.0, 100.0, 1.0, "largest current shift of a wheel-over point, in WP_TURN_R_M"),
 )
 

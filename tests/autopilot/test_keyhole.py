@@ -61,7 +61,7 @@ def test_plan_flies_a_keyhole_where_the_pass_by_arc_would_overshoot(turn_deg, ke
     plan = plan_turns(pts, (1.5, 1.5), (0.0,) * 3, DEFAULT)[0]
     assert plan.flown_to == keyhole
     if keyhole:
-        assert plan.keyhole is not None and plan.wheel_over_m == pytest.approx(10.0 + LAG)
+        assert plan.keyhole is not None and plan.wheel_over_m == pytest.approx(15.0 + LAG)
         assert plan.accept_radius_m == 10.0
         assert plan.overshoot_est_m == 0.0
     none = plan_turns(pts, (1.5, 1.5), (0.0,) * 3, DEFAULT.with_value("WP_KH_OS_M", 1000.0))[0]
@@ -70,7 +70,7 @@ def test_plan_flies_a_keyhole_where_the_pass_by_arc_would_overshoot(turn_deg, ke
 
 def reversal_turn(arith):
     ar = get_arith(arith)
-    k = plan_keyhole(math.pi, 0.0, math.pi, R, LAG, 1.5, 0.7, 10.0)
+    k = plan_keyhole(math.pi, 0.0, math.pi, R, LAG, 1.5, 0.7, 15.0)
     return ar, make_keyhole_turn(ar, k, 20.0, math.radians(45.0))
 
 
@@ -151,6 +151,6 @@ def test_a_sharp_turn_flies_its_keyhole_only_when_the_current_would_push_the_whe
             break
     assert state.leg_index == 1 and state.turn_phase == phase
     if phase:
-        assert along == pytest.approx(250.0 - 10.0 - LAG, abs=1.0)    # the keyhole begins the lead before W
+        assert along == pytest.approx(250.0 - 15.0 - LAG, abs=1.0)    # the keyhole begins the lead before W
     else:
-        assert along < 250.0 - 10.0 - LAG                            # the pass-by wheel-over point
+        assert along < 250.0 - 15.0 - LAG                            # the pass-by wheel-over point
