@@ -180,10 +180,12 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
             # more than WP_WO_SHIFT_R turning radii: its drift across the next leg would otherwise take most of
             # the leg (along this leg the next line comes nearer by sin(delta) only)
             wo_max = min(wo_max, wo_used + params["WP_WO_SHIFT_R"] * r_turn)
-        if keyhole is not None and overshoot > params["WP_KH_OS_M"] and h_in > keyhole.lead_m + lag:   # through the waypoint, captured the lag before it; joins the next line at q
-            radius = given if given > 0.0 else margin
+        if keyhole is not None and overshoot > params["WP_KH_OS_M"] and h_in > keyhole.lead_m + lag:
+            # by the waypoint: the turn-away circle passes it at sqrt(lead^2 + R^2) - R; captured lead + lag before
+            keyhole_closest = math.hypot(keyhole.lead_m, r_turn) - r_turn
+            radius = given if given > 0.0 else keyhole_closest + margin
             end = keyhole.lead_m + lag
-            plans.append(TurnPlan(math.degrees(turn), end, 0.0, 0.0, end, radius, 0.0, 0.0, 0.0, rn, re,
+            plans.append(TurnPlan(math.degrees(turn), end, 0.0, 0.0, end, radius, keyhole_closest, 0.0, 0.0, rn, re,
                                   keyhole=keyhole, flown_to=True))
             total = keyhole.away_rad + abs(turn)
             prev_rollout_m = max(0.0, r_turn * (2.0 * math.sin(total) - math.sin(abs(turn))))

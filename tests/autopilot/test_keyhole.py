@@ -62,7 +62,7 @@ def test_plan_flies_a_keyhole_where_the_pass_by_arc_would_overshoot(turn_deg, ke
     assert plan.flown_to == keyhole
     if keyhole:
         assert plan.keyhole is not None and plan.wheel_over_m == pytest.approx(15.0 + LAG)
-        assert plan.accept_radius_m == 10.0
+        assert plan.accept_radius_m == pytest.approx(math.hypot(15.0, R) - R + 10.0)
         assert plan.overshoot_est_m == 0.0
     none = plan_turns(pts, (1.5, 1.5), (0.0,) * 3, DEFAULT.with_value("WP_KH_OS_M", 1000.0))[0]
     assert not none.flown_to          # keyholes off: the pass-by arc, with its predicted overshoot
