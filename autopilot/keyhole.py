@@ -106,15 +106,19 @@ def plan_keyhole(turn_rad: float, course_in_rad: float, course_out_rad: float, r
                        course_in_rad, course_out_rad)
 
 
+def _wrap(x: float) -> float:
+    return math.atan2(math.sin(x), math.cos(x))
+
+
 def make_keyhole_turn(ar: Arith, k: KeyholePlan, out_deg: float, psi_lim_rad: float) -> KeyholeTurn:
     s = 1 if k.turn_rad >= 0.0 else -1
     total = k.away_rad + abs(k.turn_rad)
-    wrap = lambda x: math.atan2(math.sin(x), math.cos(x))   # noqa: E731 (config time)
-    return KeyholeTurn(sign=s, away_heading_rad=ar.num(wrap(k.course_in_rad - s * k.away_rad)),
-                       mid_heading_rad=ar.num(wrap(k.course_in_rad + s * (abs(k.turn_rad) - k.away_rad) / 2.0)),
-                       out_heading_rad=ar.num(wrap(k.course_out_rad)),
+    return KeyholeTurn(sign=s, away_heading_rad=ar.num(_wrap(k.course_in_rad - s * k.away_rad)),
+                       mid_heading_rad=ar.num(_wrap(k.course_in_rad + s * (abs(k.turn_rad) - k.away_rad) / 2.0)),
+                       out_heading_rad=ar.num(_wrap(k.course_out_rad)),
                        out_half_rad=ar.num(total / 2.0 - math.radians(out_deg)), r_turn_m=ar.num(k.r_turn_m),
-                       lag_m=ar.num(k.lag_m), lead_m=ar.num(k.lead_m), k_n_s_rad=ar.num(k.k_n_s_rad), k_e_s_rad=ar.num(k.k_e_s_rad),
+                       lag_m=ar.num(k.lag_m), lead_m=ar.num(k.lead_m), k_n_s_rad=ar.num(k.k_n_s_rad),
+                       k_e_s_rad=ar.num(k.k_e_s_rad),
                        turn_rad=ar.num(s * psi_lim_rad), two_pi=ar.num(2.0 * math.pi))
 
 

@@ -214,7 +214,8 @@ def _arc_overshoot_m(r_turn: float, start_m: float, turn_rad: float) -> float:
     return max(0.0, r_turn - (cx * nx + cy * ny))
 
 
-def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0, psi_lim_rad: float = math.radians(45.0)) -> tuple:
+def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0,
+                      psi_lim_rad: float = math.radians(45.0)) -> tuple:
     """The sequencer's per-leg constants from plan_turns (config time); out_deg (WP_KH_OUT_DEG) and psi_lim_rad
     (the heading-command offset of the forced turn) for the keyhole turns."""
     return tuple(LegSwitch(wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
@@ -222,7 +223,8 @@ def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0, psi_lim_ra
                            radius_sq_m2=ar.num(p.accept_radius_m * p.accept_radius_m),
                            k_dpsi_m_rad=ar.num(p.k_dpsi_m_rad), next_right_n=ar.unit(p.next_right_n),
                            next_right_e=ar.unit(p.next_right_e),
-                           keyhole=None if p.keyhole is None else make_keyhole_turn(ar, p.keyhole, out_deg, psi_lim_rad),
+                           keyhole=(None if p.keyhole is None
+                                    else make_keyhole_turn(ar, p.keyhole, out_deg, psi_lim_rad)),
                            flown_to=p.flown_to, gate_m=ar.num(_gate_m(p)), gate_sq_m2=ar.num(_gate_m(p) ** 2))
                  for p in plans)
 
