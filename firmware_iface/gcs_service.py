@@ -6,6 +6,7 @@
         new_params = service.take_param_change()                  # ParamSet | None: swap between frames
         update = service.take_mission_change()                    # MissionUpdate | None (mission None = cleared)
         leg = service.take_leg_request()                          # int | None: steer the sequencer to this leg
+        wp = service.take_waypoint_request()                      # the same request as a waypoint index
         service.publish(now_us, nav, info, cmd, timing)           # telemetry at the rates of RATE_TABLE
     if the autopilot cannot take a change: set_params(in_force), restore_mission(in_force, reason)
     events: notify_waypoint_reached(info.reached_index), notify_failsafe(on, reason), notify_mode(mode),
@@ -32,6 +33,7 @@ get a NAK at once (gcs_ftp); EXTENDED_SYS_STATE follows the reported mode.
 """
 from __future__ import annotations
 
+import math
 from collections import Counter, deque
 from collections.abc import Callable
 
@@ -48,6 +50,7 @@ from firmware_iface.gcs_common import (SEVERITY_CRITICAL, SEVERITY_INFO, SEVERIT
 from firmware_iface.gcs_mission import MISSION_MESSAGES, MissionConfig, MissionProtocol, MissionUpdate
 from firmware_iface.gcs_params import PARAM_MESSAGES, ParamConfig, ParamProtocol
 from firmware_iface.gcs_telemetry import (RATE_TABLE, RateScheduler, attitude_message, autopilot_version_message,
+                                          estimator_status_message,
                                           extended_sys_state_message, global_position_int_message,
                                           heartbeat_message, home_position_message,
                                           load_permille,
@@ -97,6 +100,8 @@ class GcsService:
         self._boot_us: int | None = None
         self._now_us = 0
         self._timing: dict | None = None
+        self._estimate: tuple = (None, math.nan)
+        self._fixes_rejected_reported: int | None = None
         self._chunk_id = 0
         self.counters: Counter = Counter()
         self.refused: Counter = Counter()         # link-level refusals (addressing, accept hook)
@@ -150,6 +155,10 @@ class GcsService:
         """A leg index the ground station asked to steer to (set current / mission start), or None."""
         return self.missions.take_leg_request()
 
+    def take_waypoint_request(self) -> int | None:
+        """The same request as the waypoint index asked for (the leg ending there is take_leg_request's)."""
+        return self.missions.take_waypoint_request()
+
     def set_params(self, params: ParamSet) -> None:
         """The autopilot's own parameter set replaces the service's (and ground stations are told)."""
         self._emit(self.parameters.set_params(params))
@@ -179,13 +188,17 @@ class GcsService:
         self._housekeeping(now_us)
         return len(messages)
 
-    def publish(self, now_us: int, nav, info, cmd, timing: dict | None = None) -> None:
+    def publish(self, now_us: int, nav, info, cmd, timing: dict | None = None, *, estimate=None,
+                depth_sigma_m: float = math.nan) -> None:
         """Telemetry of one frame at the table's rates. nav: NavInput or None (no stream yet); info:
         FrameInfo or None (failsafe frame); cmd: ActuatorCommand or None; timing: the executive's
-        stats_snapshot() or None. Messages that need a missing record are skipped, not sent stale."""
+        stats_snapshot() or None; estimate: the navigation filter's NavEstimate (None without a filter)
+        and depth_sigma_m its depth one-sigma, for ESTIMATOR_STATUS. Messages that need a missing record
+        are skipped, not sent stale."""
         self._clock(now_us)
         if timing is not None:
             self._timing = timing
+        self._estimate = (estimate, depth_sigma_m)
         if info is not None and self._mode != AutopilotMode.HOLD:   # in HOLD the frames fly the hold track
             self._emit(self.missions.observe_progress(info.leg_index, info.mission_complete))
         t_ms = time_boot_ms(now_us, self._boot_us)
@@ -205,8 +218,9 @@ class GcsService:
         (its -1, nothing captured, is ignored)."""
         if waypoint_index < 0:
             return
+        item = self.missions.item_of_waypoint(waypoint_index)
         self._emit([self.missions.item_reached_message(waypoint_index),
-                    TextNote(SEVERITY_INFO, f"reached waypoint {waypoint_index} (item {waypoint_index})")])
+                    TextNote(SEVERITY_INFO, f"reached waypoint {waypoint_index} (item {item})")])
 
     def notify_failsafe(self, on: bool, reason: str = "") -> None:
         """Failsafe engaged (on) or left; a STATUSTEXT and a HEARTBEAT at once, only on a change."""
@@ -347,6 +361,8 @@ class GcsService:
     def _frame_message(self, name: str, t_ms: int, nav, info, cmd) -> list:
         if name == "EXECUTIVE_TIMING":
             return timing_messages(t_ms, self._timing) if self._timing is not None else []
+        if name == "ESTIMATOR_STATUS":
+            return self._estimator_status()
         if nav is None:
             return []
         if name == "ATTITUDE":
@@ -360,6 +376,15 @@ class GcsService:
         if name == "NAV_CONTROLLER_OUTPUT":
             return [] if info is None else [nav_controller_output_message(nav, info, self._target(info))]
         raise KeyError(f"no builder for telemetry row {name!r}")
+
+    def _estimator_status(self) -> list:
+        estimate, depth_sigma_m = self._estimate
+        if estimate is None:
+            return []
+        last = self._fixes_rejected_reported
+        self._fixes_rejected_reported = estimate.fixes_rejected
+        glitch = last is not None and estimate.fixes_rejected > last
+        return [estimator_status_message(self._now_us - self._boot_us, estimate, depth_sigma_m, glitch)]
 
     def _target(self, info):
         mission = self._flying

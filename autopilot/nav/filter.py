@@ -3,9 +3,11 @@
 A set of small decoupled Kalman filters, each scalar or 2-state, so that every gain is one bounded
 reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
 
-- attitude (roll, pitch, heading), per axis: x <- x + gyro * dt, measured by the AHRS angle; covariance
-  normalised by the measurement variance (Pn = P / R). The Euler rates are taken as the body rates (small
-  roll and pitch); the AHRS heading bias is not observable here and stays in the estimate.
+- attitude (roll, pitch, heading), per axis: x <- x + (filtered rate, trapezoid) * dt, measured by the AHRS
+  angle; covariance normalised by the measurement variance (Pn = P / R), growing by NAV_ATT_RW_FR of one raw
+  gyro sample's integration plus (NAV_ATT_TURN_FR * rate)^2 * 1 s per s (the model lags a manoeuvre). The
+  Euler rates are taken as the body rates (small roll and pitch); the AHRS heading bias is not observable
+  here and stays in the estimate.
 - body rates (p, q, r) and water-relative velocity (u, v, w), per axis, predicted at the AHRS rate by the
   vehicle's linear steering and diving models (NAV_M_*: v, r from v, r and the rudder; w, q from theta, w, q
   and the stern plane; the commands in force are the firmware's last output) plus a white acceleration
@@ -15,7 +17,8 @@ reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
 - depth: x <- x + v_down * dt (the DVL velocity rotated to NED), measured by the pressure depth.
 - horizontal position, per axis north and east, state [p (m), c (cm/s)]: c is the velocity over the ground
   not explained by the water track (the ocean current, plus the slowly varying dead-reckoning error):
-      predict  p <- p + (v_water_ned + c / 100) * dt,   c <- c  (random walk, NAV_CUR_RW)
+      predict  p <- p + (v_water_ned + c / 100) * dt,   c <- c  (random walk NAV_CUR_RW, and a variance
+               of NAV_DR_ERR_CMS^2 per radian turned: the dead-reckoning error part of c turns with the vehicle)
       bottom track: z = 100 (v_bottom_ned - v_water_ned) measures c
       fix (USBL, GPS): z = p at the fix's measurement time (see below)
   Both axes share one covariance (the same noise on both), and both are gated together.
@@ -28,10 +31,11 @@ and counted as late.
 
 Smooth output: a correction of the horizontal position or of the current (a fix, bottom track) moves the
 state at once but the position and velocity handed to guidance only over NAV_OUT_TAU_S: the output is
-state + offset, the offset takes minus each correction and decays by dt / tau per DVL prediction
-(the output predictor of PX4's EKF2 works
-the same way). Guidance differentiates the cross-track error, so a 0.3 m fix jump would otherwise read as a
-0.6 m/s cross-track rate for one frame.
+state + offset, the offset takes minus each correction and returns to zero through two first-order stages
+of tau in cascade ((1 + t/tau) exp(-t/tau): no step in the rate guidance sees), advanced per DVL prediction
+and interpolated to the frame's time by nav_output (the output predictor of PX4's EKF2 works alike).
+Guidance steers on the cross-track error (the paper's law on its difference too): a 0.3 m fix jump
+would read as a 0.6 m/s cross-track rate for one frame.
 
 Gates: the normalised innovation squared (chi-square) against NAV_GATE_FIX (2 degrees of freedom) for fixes
 and bottom track, NAV_GATE_1D (1 degree of freedom) for depth; a rejected sample is counted and changes
@@ -63,8 +67,10 @@ class NavParams:
     ar: Arith
     rt: RatioTable
     inv_sig_depth: Any
-    c_hdg: Any             # (gyro sigma / heading sigma)^2 per s^2: Pn grows by c * dt^2 per sample
-    c_att: Any
+    c_att_rw: Any          # (NAV_ATT_RW_FR * gyro sigma / angle sigma)^2 per s^2: Pn grows by c * dt^2
+    c_hdg_rw: Any
+    c_att_turn: Any        # (NAV_ATT_TURN_FR / angle sigma)^2 * 1 s: Pn grows by it * rate^2 * dt
+    c_hdg_turn: Any
     c_rate: Any            # (angular acceleration PSD / gyro variance): Pn grows by c * dt per AHRS sample
     c_vel: Any             # (acceleration PSD / water-track variance)
     m_v: tuple             # sway: v_dot = m_v[0] v + m_v[1] r + m_v[2] rudder
@@ -74,12 +80,14 @@ class NavParams:
     c_depth: Any           # (water-track sigma / depth sigma)^2
     q_pos: Any             # water-track variance (m^2/s^2): position variance grows by q_pos * dt^2
     q_cur: Any             # current random walk ((cm/s)^2 per s)
+    q_turn: Any            # (dead-reckoning velocity error, cm/s)^2: c's variance grows by it per rad turned
     r_bottom: Any          # variance of 100 (v_bottom - v_water) ((cm/s)^2)
     gate_fix: Any
     gate_1d: Any
     cm_per_m: Any
     m_per_cm: Any
     one: Any
+    half: Any
     pn_max: Any
     pos_var_max: Any
     cur_var_max: Any
@@ -131,6 +139,10 @@ class NavState:
     off_e_m: Any
     off_cn_cms: Any        # the same for the current handed to guidance (velocity over the ground)
     off_ce_cms: Any
+    lag_n_m: Any           # first stage of the output smoothing (see _predict_pos): the offset follows it
+    lag_e_m: Any
+    lag_cn_cms: Any
+    lag_ce_cms: Any
     rudder_rad: Any        # the commands in force (the firmware's last output), inputs of the models
     stern_rad: Any
     ring: tuple            # (t_us, pn, pe, cn, ce, p_pp, p_pc, p_cc, vn_in, ve_in), oldest first
@@ -150,18 +162,21 @@ def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
     sig_rate, acc_ang = rad(params["NAV_GYR_SIG_DPS"]), rad(params["NAV_ANG_ACC_DPS2"])
     sig_bt, sig_wt = params["NAV_DVL_SIG_MPS"], params["NAV_DVW_SIG_MPS"]
     acc_lin, sig_depth = params["NAV_VEL_ACC_MPS2"], params["NAV_DEP_SIG_M"]
+    att_rw, turn_fr = params["NAV_ATT_RW_FR"], params["NAV_ATT_TURN_FR"]
     n = ar.num
     return NavParams(
         ar=ar, rt=make_ratio_table(ar),
         inv_sig_depth=n(1.0 / sig_depth),
-        c_hdg=n((sig_rate / sig_hdg) ** 2), c_att=n((sig_rate / sig_att) ** 2), c_rate=n((acc_ang / sig_rate) ** 2),
+        c_att_rw=n((att_rw * sig_rate / sig_att) ** 2), c_hdg_rw=n((att_rw * sig_rate / sig_hdg) ** 2),
+        c_att_turn=n(min(PN_MAX, (turn_fr / sig_att) ** 2)), c_hdg_turn=n(min(PN_MAX, (turn_fr / sig_hdg) ** 2)),
+        c_rate=n((acc_ang / sig_rate) ** 2),
         c_vel=n((acc_lin / sig_wt) ** 2), c_depth=n((sig_wt / sig_depth) ** 2),
         m_v=ar.vec(params[f"NAV_M_V{k}"] for k in "VRD"), m_r=ar.vec(params[f"NAV_M_R{k}"] for k in "VRD"),
         m_w=ar.vec(params[f"NAV_M_W{k}"] for k in "TWQD"), m_q=ar.vec(params[f"NAV_M_Q{k}"] for k in "TWQD"),
-        q_pos=n(sig_wt ** 2), q_cur=n(params["NAV_CUR_RW_CMS"] ** 2),
+        q_pos=n(sig_wt ** 2), q_cur=n(params["NAV_CUR_RW_CMS"] ** 2), q_turn=n(params["NAV_DR_ERR_CMS"] ** 2),
         r_bottom=n(CM_PER_M ** 2 * (sig_bt ** 2 + sig_wt ** 2)),
         gate_fix=n(params["NAV_GATE_FIX"]), gate_1d=n(params["NAV_GATE_1D"]),
-        cm_per_m=n(CM_PER_M), m_per_cm=n(1.0 / CM_PER_M), one=ar.one, pn_max=n(PN_MAX),
+        cm_per_m=n(CM_PER_M), m_per_cm=n(1.0 / CM_PER_M), one=ar.one, half=n(0.5), pn_max=n(PN_MAX),
         pos_var_max=n(POS_VAR_MAX_M2), cur_var_max=n(CUR_VAR_MAX), var_min=n(VAR_MIN), cur_var_init=n(CUR_VAR_INIT),
         ring_len=int(params["NAV_RING_LEN"]), inv_out_tau=n(1.0 / params["NAV_OUT_TAU_S"]),
         rej_reset=int(params["NAV_REJ_RESET"]),
@@ -175,7 +190,8 @@ def initial_nav_state(p: NavParams) -> NavState:
                     u=z, v=z, w=z, pn_vel=p.one, vn_in=z, ve_in=z, vd_in=z, depth_ready=False, t_depth_us=0,
                     depth=z, pn_depth=p.one, pos_ready=False, t_pos_us=0, t_fix_us=0, pn_m=z, pe_m=z, cn_cms=z,
                     ce_cms=z, p_pp=p.pos_var_max, p_pc=z, p_cc=p.cur_var_init, off_n_m=z, off_e_m=z,
-                    off_cn_cms=z, off_ce_cms=z, rudder_rad=z, stern_rad=z,
+                    off_cn_cms=z, off_ce_cms=z, lag_n_m=z, lag_e_m=z, lag_cn_cms=z, lag_ce_cms=z,
+                    rudder_rad=z, stern_rad=z,
                     ring=())
 
 
@@ -243,8 +259,6 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
         return _with(s, att_ready=True, t_att_us=a.t_us, roll=roll_m, pitch=pitch_m, heading=wrap_pi(ar, hdg_m),
                        p_rate=pr, q_rate=qr, r_rate=rr, pn_att=p.one, pn_hdg=p.one, pn_rate=p.one)
     dt = seconds(ar, a.t_us - s.t_att_us)
-    pn_att = _grow(p, s.pn_att, p.c_att, dt)
-    pn_hdg = _grow(p, s.pn_hdg, p.c_hdg, dt)
     pn_rate = _walk(p, s.pn_rate, p.c_rate, dt)
     mv, mr, mw, mq = p.m_v, p.m_r, p.m_w, p.m_q
     v_dot = mv[0] * s.v + mv[1] * s.r_rate + mv[2] * s.rudder_rad
@@ -255,15 +269,22 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     q_pred = s.q_rate + q_dot * dt
     if s.vel_ready:
         s = _with(s, v=s.v + v_dot * dt, w=s.w + w_dot * dt, pn_vel=_walk(p, s.pn_vel, p.c_vel, dt))
-    roll_pred = s.roll + pr * dt
-    pitch_pred = s.pitch + qr * dt
-    hdg_pred = wrap_pi(ar, s.heading + rr * dt)
-    roll, pn_roll = _kf1(p, roll_pred, pn_att, roll_m - roll_pred)
-    pitch, _ = _kf1(p, pitch_pred, pn_att, pitch_m - pitch_pred)
-    heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
     p_rate, pn_r = _kf1(p, s.p_rate, pn_rate, pr - s.p_rate)
     q_rate, _ = _kf1(p, q_pred, pn_rate, qr - q_pred)
     r_rate, _ = _kf1(p, r_pred, pn_rate, rr - r_pred)
+    # the angles integrate the filtered rates (trapezoid over the interval): their error is the rate
+    # filter's, pn_r of the gyro variance, not one raw gyro sample's
+    half_dt = dt * p.half
+    roll_pred = s.roll + (s.p_rate + p_rate) * half_dt
+    pitch_pred = s.pitch + (s.q_rate + q_rate) * half_dt
+    hdg_pred = wrap_pi(ar, s.heading + (s.r_rate + r_rate) * half_dt)
+    # ... and with the rate squared: in a manoeuvre the rate filter's model misses a fraction of the rate
+    # (NAV_ATT_TURN_FR, correlated over about 1 s), which the angle integrates
+    pn_att = clamp(_grow(p, s.pn_att, p.c_att_rw, dt) + p.c_att_turn * dt * q_rate * q_rate, p.var_min, p.pn_max)
+    pn_hdg = clamp(_grow(p, s.pn_hdg, p.c_hdg_rw, dt) + p.c_hdg_turn * dt * r_rate * r_rate, p.var_min, p.pn_max)
+    roll, pn_roll = _kf1(p, roll_pred, pn_att, roll_m - roll_pred)
+    pitch, _ = _kf1(p, pitch_pred, pn_att, pitch_m - pitch_pred)
+    heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
     return _with(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
                    pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r)
 
@@ -288,10 +309,18 @@ def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     pe = s.pe_m + (s.ve_in + s.ce_cms * p.m_per_cm) * dt
     p_pp = clamp(s.p_pp + a * (s.p_pc + s.p_pc + a * s.p_cc) + p.q_pos * (dt * dt), p.var_min, p.pos_var_max)
     p_pc = s.p_pc + a * s.p_cc
-    p_cc = clamp(s.p_cc + p.q_cur * dt, p.var_min, p.cur_var_max)
-    keep = p.one - clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
-    return _with(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc, off_n_m=s.off_n_m * keep,
-                   off_e_m=s.off_e_m * keep, off_cn_cms=s.off_cn_cms * keep, off_ce_cms=s.off_ce_cms * keep)
+    turn = s.r_rate * dt   # the dead-reckoning error (heading bias, DVL scale) turns with the vehicle
+    if turn < p.ar.zero:
+        turn = p.ar.zero - turn
+    p_cc = clamp(s.p_cc + p.q_cur * dt + p.q_turn * turn, p.var_min, p.cur_var_max)
+    go = clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
+    keep = p.one - go
+    return _with(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc,
+                   off_n_m=s.off_n_m * keep + s.lag_n_m * go, off_e_m=s.off_e_m * keep + s.lag_e_m * go,
+                   off_cn_cms=s.off_cn_cms * keep + s.lag_cn_cms * go,
+                   off_ce_cms=s.off_ce_cms * keep + s.lag_ce_cms * go,
+                   lag_n_m=s.lag_n_m * keep, lag_e_m=s.lag_e_m * keep, lag_cn_cms=s.lag_cn_cms * keep,
+                   lag_ce_cms=s.lag_ce_cms * keep)
 
 
 def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
@@ -325,6 +354,13 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     return s
 
 
+def _hold_back(s: NavState, dn, de, dcn, dce) -> dict:
+    """A correction of the state is held back from the output: minus it into both smoothing stages."""
+    return dict(off_n_m=s.off_n_m - dn, off_e_m=s.off_e_m - de, off_cn_cms=s.off_cn_cms - dcn,
+                off_ce_cms=s.off_ce_cms - dce, lag_n_m=s.lag_n_m - dn, lag_e_m=s.lag_e_m - de,
+                lag_cn_cms=s.lag_cn_cms - dcn, lag_ce_cms=s.lag_ce_cms - dce)
+
+
 def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
     inn, ine = zn_cms - s.cn_cms, ze_cms - s.ce_cms
     inv_s = ratio(p.rt, p.one, s.p_cc + p.r_bottom)
@@ -333,9 +369,8 @@ def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
     kp, kc = s.p_pc * inv_s, s.p_cc * inv_s
     dn, de = kp * inn, kp * ine
     dcn, dce = kc * inn, kc * ine
-    return _with(s, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn, off_e_m=s.off_e_m - de,
-                   cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce, off_cn_cms=s.off_cn_cms - dcn,
-                   off_ce_cms=s.off_ce_cms - dce,
+    return _with(s, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce,
+                   **_hold_back(s, dn, de, dcn, dce),
                    p_pp=clamp(s.p_pp - kp * s.p_pc, p.var_min, p.pos_var_max),
                    p_pc=s.p_pc - kp * s.p_cc, p_cc=clamp(s.p_cc - kc * s.p_cc, p.var_min, p.cur_var_max))
 
@@ -402,9 +437,8 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     kc = ppc * inv_s
     dn, de = kp * inn, kp * ine
     dcn, dce = kc * inn, kc * ine
-    return _with(s, t_fix_us=f.t_us, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, off_n_m=s.off_n_m - dn,
-                   off_e_m=s.off_e_m - de, off_cn_cms=s.off_cn_cms - dcn, off_ce_cms=s.off_ce_cms - dce,
-                   cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce,
+    return _with(s, t_fix_us=f.t_us, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, cn_cms=s.cn_cms + dcn,
+                   ce_cms=s.ce_cms + dce, **_hold_back(s, dn, de, dcn, dce),
                    p_pp=clamp(s.p_pp - kp * (ppp + a * ppc), p.var_min, p.pos_var_max),
                    p_pc=s.p_pc - kp * ppc, p_cc=clamp(s.p_cc - kc * ppc, p.var_min, p.cur_var_max),
                    fixes_accepted=s.fixes_accepted + 1, fix_rej_run=0)
