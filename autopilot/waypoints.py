@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from autopilot.arith import Arith, clamp
+from autopilot.keyhole import PHASE_AWAY, KeyholePlan, KeyholeTurn, make_keyhole_turn, plan_keyhole
 from autopilot.params import WP_CAPTURE_EITHER, WP_CAPTURE_PLANE, WP_CAPTURE_SPHERE, WP_TURN_PASS_BY
 from autopilot.track_geometry import LegGeometry, TrackErrors
 
@@ -52,6 +53,8 @@ class TurnPlan:
     k_dpsi_m_rad: float = 0.0     # L_wo change per rad of (crab out - crab in): the heading change differs
     next_right_n: float = 0.0     # the next leg's right normal (its crab, per frame)
     next_right_e: float = 0.0
+    keyhole: KeyholePlan | None = None   # a turn too sharp for the pass-by arc (autopilot/keyhole.py)
+    flown_to: bool = False        # captured where it is passed closest: the plane (less the lag), inside the radius
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,10 @@ class LegSwitch:
     k_dpsi_m_rad: Any = None
     next_right_n: Any = None
     next_right_e: Any = None
+    keyhole: KeyholeTurn | None = None
+    flown_to: bool = False
+    gate_m: Any = None        # flown-to and keyhole capture: inside this sphere at the plane
+    gate_sq_m2: Any = None
 
 
 @dataclass(frozen=True)
@@ -84,6 +91,7 @@ class SequencerState:
     leg_index: int
     mission_complete: bool
     loiter_left: int = 0   # frames still to circle at the waypoint just captured (NAV_LOITER_TIME)
+    turn_phase: int = 0    # keyhole turn in progress at the waypoint just captured (autopilot/keyhole.py)
 
 
 @dataclass(frozen=True)
@@ -135,13 +143,15 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         given = radii_m[i + 1]
         if not pass_by or i == legs - 1 or loiter_s[i + 1] > 0.0:
             radius = given if given > 0.0 else (params["WP_RADIUS_M"] if not pass_by else margin)
-            plans.append(TurnPlan(0.0, 0.0, 0.0, 0.0, 0.0, radius, 0.0))
+            plans.append(TurnPlan(0.0, 0.0, 0.0, 0.0, 0.0, radius, 0.0, flown_to=pass_by))
             prev_rollout_m = 0.0
             continue
         on, oe, h_out = _course(points[i + 1], points[i + 2])
         cross = tn * oe - te * on
         turn = math.atan2(cross, tn * on + te * oe)
-        half = min(abs(turn) / 2.0, TURN_HALF_ANGLE_MAX_RAD)
+        # the wheel-over and the closest approach from the turn in 3-D (a pitch change too, as dive_climb's 29 deg)
+        half = min(max(abs(turn), _angle_3d_rad(points[i], points[i + 1], points[i + 2])) / 2.0,
+                   TURN_HALF_ANGLE_MAX_RAD)
         wo = r_turn * math.tan(half) + lag
         closest = r_turn * (1.0 / math.cos(half) - 1.0)
         u = max(speeds_m_s[i], 0.1)
@@ -163,10 +173,36 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         # d L / d delta = R / (2 cos^2(delta/2)), signed: a crab that adds to the turn makes it longer
         # (capped at 2 R per rad, its value at 120 deg: beyond, the linear term would swamp the rest)
         k_dpsi = math.copysign(min(r_turn / (2.0 * math.cos(half) ** 2), 2.0 * r_turn), turn)
+        keyhole = plan_keyhole(turn, math.atan2(te, tn), math.atan2(oe, on), r_turn, lag, speeds_m_s[i + 1],
+                               spd_rat, params["WP_KH_LEAD_M"])
+        if keyhole is not None:
+            # a turn sharp enough for a keyhole flies it once the current would move the wheel-over point by
+            # more than WP_WO_SHIFT_R turning radii: its drift across the next leg would otherwise take most of
+            # the leg (along this leg the next line comes nearer by sin(delta) only)
+            wo_max = min(wo_max, wo_used + params["WP_WO_SHIFT_R"] * r_turn)
+        if keyhole is not None and overshoot > params["WP_KH_OS_M"] and h_in > keyhole.lead_m + lag:
+            # by the waypoint: the turn-away circle passes it at sqrt(lead^2 + R^2) - R; captured lead + lag before
+            keyhole_closest = math.hypot(keyhole.lead_m, r_turn) - r_turn
+            radius = given if given > 0.0 else keyhole_closest + margin
+            end = keyhole.lead_m + lag
+            plans.append(TurnPlan(math.degrees(turn), end, 0.0, 0.0, end, radius, keyhole_closest, 0.0, 0.0, rn, re,
+                                  keyhole=keyhole, flown_to=True))
+            total = keyhole.away_rad + abs(turn)
+            prev_rollout_m = max(0.0, r_turn * (2.0 * math.sin(total) - math.sin(abs(turn))))
+            continue
+        # a keyhole, when there is one, is flown instead once the current would move the point beyond wo_max
         plans.append(TurnPlan(math.degrees(turn), wo_used, k_n, k_e, wo_max, radius, closest, overshoot,
-                              k_dpsi, rn, re))
+                              k_dpsi, rn, re, keyhole=keyhole))
         prev_rollout_m = r_turn * math.tan(half)
     return tuple(plans)
+
+
+def _angle_3d_rad(a, b, c) -> float:
+    """The angle between the legs a -> b and b -> c in 3-D (rad)."""
+    u = [b[k] - a[k] for k in range(3)]
+    v = [c[k] - b[k] for k in range(3)]
+    cos = sum(x * y for x, y in zip(u, v)) / (math.hypot(*u) * math.hypot(*v))
+    return math.acos(max(-1.0, min(1.0, cos)))
 
 
 def _arc_overshoot_m(r_turn: float, start_m: float, turn_rad: float) -> float:
@@ -178,13 +214,26 @@ def _arc_overshoot_m(r_turn: float, start_m: float, turn_rad: float) -> float:
     return max(0.0, r_turn - (cx * nx + cy * ny))
 
 
-def make_leg_switches(ar: Arith, plans: tuple) -> tuple:
-    """The sequencer's per-leg constants from plan_turns (config time)."""
+def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0,
+                      psi_lim_rad: float = math.radians(45.0)) -> tuple:
+    """The sequencer's per-leg constants from plan_turns (config time); out_deg (WP_KH_OUT_DEG) and psi_lim_rad
+    (the heading-command offset of the forced turn) for the keyhole turns."""
     return tuple(LegSwitch(wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
                            wo_max_m=ar.num(p.wheel_over_max_m), radius_m=ar.num(p.accept_radius_m),
                            radius_sq_m2=ar.num(p.accept_radius_m * p.accept_radius_m),
                            k_dpsi_m_rad=ar.num(p.k_dpsi_m_rad), next_right_n=ar.unit(p.next_right_n),
-                           next_right_e=ar.unit(p.next_right_e)) for p in plans)
+                           next_right_e=ar.unit(p.next_right_e),
+                           keyhole=(None if p.keyhole is None
+                                    else make_keyhole_turn(ar, p.keyhole, out_deg, psi_lim_rad)),
+                           flown_to=p.flown_to, gate_m=ar.num(_gate_m(p)), gate_sq_m2=ar.num(_gate_m(p) ** 2))
+                 for p in plans)
+
+
+def _gate_m(p: TurnPlan) -> float:
+    """The sphere a flown-to or keyhole end is captured in at its plane: the radius, at the plane's distance
+    before the waypoint (lead + lag of a keyhole, nothing for the last waypoint)."""
+    before = p.wheel_over_m if p.flown_to or p.keyhole is None else p.keyhole.lead_m + p.keyhole.lag_m
+    return math.hypot(before, p.accept_radius_m)
 
 
 def initial_sequencer_state() -> SequencerState:
@@ -202,13 +251,19 @@ def inside_sphere(p: SequencerParams, leg: LegGeometry, north_m, east_m, depth_m
     return dn * dn + de * de + dd * dd <= p.radius_sq_m2
 
 
-def _inside(radius_m, radius_sq_m2, leg: LegGeometry, north_m, east_m, depth_m) -> bool:
+def _inside(radius_m, radius_sq_m2, leg: LegGeometry, north_m, east_m, depth_m, box_only: bool = False) -> bool:
     dn = north_m - leg.b_n
     de = east_m - leg.b_e
     dd = depth_m - leg.b_d
     if abs(dn) > radius_m or abs(de) > radius_m or abs(dd) > radius_m:
         return False
-    return dn * dn + de * de + dd * dd <= radius_sq_m2
+    return box_only or dn * dn + de * de + dd * dd <= radius_sq_m2
+
+
+def _wheel_over_raw_m(sw: LegSwitch, current_n_m_s, current_e_m_s, crab_change_rad):
+    """L_wo in the estimated current before its clamp."""
+    wo = sw.wo_m + sw.k_n_s * current_n_m_s + sw.k_e_s * current_e_m_s
+    return wo if crab_change_rad is None else wo + sw.k_dpsi_m_rad * crab_change_rad
 
 
 def wheel_over_m(ar: Arith, sw: LegSwitch, current_n_m_s, current_e_m_s, crab_change_rad=None):
@@ -229,8 +284,24 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
     if s.loiter_left > 0:
         return (SequencerState(s.leg_index, False, s.loiter_left - 1),
                 SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False))
-    if p.switches is not None:
-        sw = p.switches[s.leg_index]
+    if s.turn_phase != 0:   # the frame steps the keyhole turn; nothing is captured during it
+        return s, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
+    sw = p.switches[s.leg_index] if p.switches is not None else None
+    keyhole = sw is not None and sw.keyhole is not None and sw.flown_to
+    if sw is not None and sw.flown_to:
+        # where it is passed closest: the normal plane (less the lag), inside the radius; one passed outside
+        # its sphere is taken once the vehicle is a radius beyond the plane (a miss, not a hold)
+        crossed = errors.along_m >= leg.length_m - sw.wo_m
+        by_sphere = crossed and _inside(sw.gate_m, sw.gate_sq_m2, leg, north_m, east_m, depth_m)
+        by_plane = errors.along_m >= leg.length_m + sw.radius_m
+    elif sw is not None and sw.keyhole is not None and current_n_m_s is not None and \
+            _wheel_over_raw_m(sw, current_n_m_s, current_e_m_s, crab_change_rad) > sw.wo_max_m:
+        # the current would push the wheel-over point past its bound: fly the keyhole (by the waypoint)
+        keyhole = True
+        crossed = errors.along_m >= leg.length_m - sw.keyhole.lead_m - sw.keyhole.lag_m
+        by_sphere = crossed and _inside(sw.gate_m, sw.gate_sq_m2, leg, north_m, east_m, depth_m)
+        by_plane = errors.along_m >= leg.length_m
+    elif sw is not None:
         if current_n_m_s is None:
             wo, radius = sw.wo_m, sw.radius_m
         else:
@@ -249,5 +320,6 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
     if reached >= p.leg_count:
         state = SequencerState(leg_index=s.leg_index, mission_complete=True)
     else:
-        state = SequencerState(leg_index=reached, mission_complete=False)
+        phase = PHASE_AWAY if keyhole else 0
+        state = SequencerState(leg_index=reached, mission_complete=False, turn_phase=phase)
     return state, SequencerInfo(reached_index=reached, by_sphere=by_sphere, by_plane=by_plane)
