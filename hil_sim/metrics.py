@@ -73,7 +73,8 @@ def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, c
 
     capture_mode: "sphere", "plane" or "either" (or the WP_CAPTURE parameter's 0, 1, 2). radii_m and
     plane_offsets_m (per leg: the acceptance radius of its end, and how far before its end the capture plane
-    lies, the wheel-over distance) score a pass-by mission: capture is then "either" with those."""
+    lies, the wheel-over distance) score a pass-by mission: capture is then "either" with those, except that the
+    last waypoint is flown to: reached if the vehicle passes within its radius before crossing its plane."""
     capture_mode = CAPTURE_MODES[capture_mode] if radii_m is None else "either"
     t = truth["t_s"]
     pos = np.column_stack([truth["north_m"], truth["east_m"], truth["depth_m"]])
@@ -91,6 +92,9 @@ def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, c
         inside = dist_sq <= radius**2
         passed = along >= leg.length_m - (0.0 if plane_offsets_m is None else plane_offsets_m[index])
         hit = {"sphere": inside, "plane": passed, "either": inside | passed}[capture_mode]
+        flown_to = radii_m is not None and index == len(legs) - 1 and bool(np.any(passed))
+        if flown_to:      # a pass-by mission flies to its last waypoint: scored where it crosses the plane
+            hit = passed
         hits = np.flatnonzero(hit)
         reached = len(hits) > 0
         end_idx = start_idx + (int(hits[0]) if reached else len(along) - 1)
@@ -99,6 +103,8 @@ def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, c
         d1 = rel_seg @ leg.right
         d2 = rel_seg @ leg.up
         miss = float(np.sqrt(np.min(np.sum((pos[seg] - leg.target) ** 2, axis=1))))
+        if flown_to:
+            reached = miss <= radius
         settled = t[seg] >= t[start_idx] + SETTLE_AFTER_S
         crab = np.degrees(wrap_pi(leg.course_rad - heading[seg]))
         pitch_corr = np.degrees(leg.path_angle_rad - pitch[seg])

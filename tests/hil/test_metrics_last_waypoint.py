@@ -1,0 +1,39 @@
+"""The bench scores a pass-by mission's last waypoint where the vehicle crosses its plane (it is flown to), not
+where it first touches the acceptance sphere, so the miss distance is the closest approach."""
+from __future__ import annotations
+
+import numpy as np
+
+from hil_sim.metrics import score_tracking
+
+WAYPOINTS_NED = ((0.0, 0.0, 5.0), (200.0, 0.0, 5.0), (200.0, 200.0, 5.0))
+
+
+def _truth(east_offset_at_end_m: float) -> dict:
+    """Straight along AB, then along BC ending 20 m past C, `east_offset_at_end_m` north of BC's line."""
+    north = np.concatenate([np.linspace(0.0, 200.0, 201), np.full(221, 200.0 + east_offset_at_end_m)])
+    east = np.concatenate([np.zeros(201), np.linspace(0.0, 220.0, 221)])
+    n = len(north)
+    return {"t_s": np.arange(n, dtype=float), "north_m": north, "east_m": east, "depth_m": np.full(n, 5.0),
+            "heading_rad": np.zeros(n), "pitch_rad": np.zeros(n)}
+
+
+def _score(offset_m: float) -> dict:
+    return score_tracking(_truth(offset_m), WAYPOINTS_NED, ["A", "B", "C"], capture_radius_m=50.0,
+                          radii_m=[20.0, 10.0], plane_offsets_m=[10.0, 0.0])
+
+
+def test_the_last_waypoint_miss_is_the_closest_approach_before_its_plane():
+    last = _score(0.5)["waypoints"][-1]
+    assert last["reached"] and abs(last["miss_distance_m"] - 0.5) < 1e-9
+
+
+def test_the_last_waypoint_passed_outside_its_radius_is_a_miss():
+    last = _score(12.0)["waypoints"][-1]
+    assert not last["reached"] and abs(last["miss_distance_m"] - 12.0) < 1e-9
+
+
+def test_a_mission_without_radii_keeps_the_sphere_capture():
+    tracking = score_tracking(_truth(0.5), WAYPOINTS_NED, ["A", "B", "C"], capture_radius_m=10.0)
+    last = tracking["waypoints"][-1]
+    assert last["reached"] and 8.0 < last["miss_distance_m"] <= 10.0      # at the sphere edge, 1 m samples
