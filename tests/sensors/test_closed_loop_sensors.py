@@ -30,3 +30,23 @@ def test_ideal_is_the_navigation_solution_and_logs_no_filter():
     m = build_metrics(record)
     assert m["sensors"] == "ideal"
     assert m["navigation"]["horizontal_error_m"]["max"] < 1e-9
+
+
+@pytest.mark.slow
+def test_fixes_withheld_take_the_no_fix_failsafe_only_when_configured():
+    """NAV_FS_MASK 31 adds fix_lost to the failsafe: with the USBL silent from 20 s and NAV_FIX_TOUT_S 20, the
+    frames from about 40 s on fail safe (propeller stopped: the TRUE speed through the water decays); the default
+    mask flies on."""
+    sc = dataclasses.replace(load_scenario("paper-current"), time_limit_s=120.0)
+    runs = {}
+    for mask in (27, 31):
+        setup = AutopilotSetup(sensors=MEMS, sensor_seed=1, withhold_fixes_s=(20.0, 300.0),
+                               param_overrides=(("NAV_FS_MASK", float(mask)), ("NAV_FIX_TOUT_S", 20.0)))
+        runs[mask] = run_inproc(sc, setup)
+    at_start = runs[27].firmware_counts["nav_failsafe_frames"]          # not_ready until the first fix
+    assert at_start <= 10
+    no_fix = runs[31].firmware_counts["nav_failsafe_frames"] - at_start
+    assert 140 <= no_fix <= 165                                 # 2 Hz from ~40 s to 120 s
+    truth = {mask: runs[mask].truth.as_dict() for mask in runs}
+    assert truth[27]["u_water_m_s"][-1] > 1.2
+    assert truth[31]["u_water_m_s"][-1] < 1.0       # coasting down from 1.5 m/s
