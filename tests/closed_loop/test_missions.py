@@ -1,5 +1,6 @@
 """Missions beyond the paper's, flown closed-loop with the default guidance (the closing-rate heading law,
-pass-by and keyhole turns) and scored from the plant's TRUE state (hil_sim/mission_scores.py): survey lanes end to end, turns without overshoot."""
+pass-by and keyhole turns) and scored from the plant's TRUE state (hil_sim/mission_scores.py): survey lanes end
+to end, turns without overshoot."""
 import dataclasses
 import functools
 import math
