@@ -74,7 +74,8 @@ def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, c
     capture_mode: "sphere", "plane" or "either" (or the WP_CAPTURE parameter's 0, 1, 2). radii_m and
     plane_offsets_m (per leg: the acceptance radius of its end, and how far before its end the capture plane
     lies, the wheel-over distance) score a pass-by mission: capture is then "either" with those, except that the
-    last waypoint is flown to: reached if the vehicle passes within its radius before crossing its plane."""
+    last waypoint is flown to: reached if the vehicle passes within its radius before crossing its plane (the run
+    may end a few mm short of it, when the autopilot has captured it on its estimate)."""
     capture_mode = CAPTURE_MODES[capture_mode] if radii_m is None else "either"
     t = truth["t_s"]
     pos = np.column_stack([truth["north_m"], truth["east_m"], truth["depth_m"]])
@@ -92,8 +93,8 @@ def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, c
         inside = dist_sq <= radius**2
         passed = along >= leg.length_m - (0.0 if plane_offsets_m is None else plane_offsets_m[index])
         hit = {"sphere": inside, "plane": passed, "either": inside | passed}[capture_mode]
-        flown_to = radii_m is not None and index == len(legs) - 1 and bool(np.any(passed))
-        if flown_to:      # a pass-by mission flies to its last waypoint: scored where it crosses the plane
+        flown_to = radii_m is not None and index == len(legs) - 1
+        if flown_to:      # a pass-by mission flies to its last waypoint: scored up to its plane (or the log's end)
             hit = passed
         hits = np.flatnonzero(hit)
         reached = len(hits) > 0
@@ -105,6 +106,8 @@ def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, c
         miss = float(np.sqrt(np.min(np.sum((pos[seg] - leg.target) ** 2, axis=1))))
         if flown_to:
             reached = miss <= radius
+            if not reached:
+                end_idx = start_idx + len(along) - 1
         settled = t[seg] >= t[start_idx] + SETTLE_AFTER_S
         crab = np.degrees(wrap_pi(leg.course_rad - heading[seg]))
         pitch_corr = np.degrees(leg.path_angle_rad - pitch[seg])

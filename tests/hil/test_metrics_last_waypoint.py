@@ -2,6 +2,8 @@
 where it first touches the acceptance sphere, so the miss distance is the closest approach."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from hil_sim.metrics import score_tracking
@@ -37,3 +39,10 @@ def test_a_mission_without_radii_keeps_the_sphere_capture():
     tracking = score_tracking(_truth(0.5), WAYPOINTS_NED, ["A", "B", "C"], capture_radius_m=10.0)
     last = tracking["waypoints"][-1]
     assert last["reached"] and 8.0 < last["miss_distance_m"] <= 10.0      # at the sphere edge, 1 m samples
+
+
+def test_a_run_that_ends_just_short_of_the_last_plane_is_scored_on_its_closest_approach():
+    truth = {k: v[:-21] for k, v in _truth(0.5).items()}          # stops 1 m short of C's plane
+    last = score_tracking(truth, WAYPOINTS_NED, ["A", "B", "C"], capture_radius_m=50.0, radii_m=[20.0, 10.0],
+                          plane_offsets_m=[10.0, 0.0])["waypoints"][-1]
+    assert last["reached"] and abs(last["miss_distance_m"] - math.hypot(1.0, 0.5)) < 1e-9
