@@ -64,6 +64,7 @@ def reversals_per_minute(commands_rad, duration_s: float) -> float:
     return flips * 60.0 / duration_s
 
 
+SATURATION_TOL_RAD = 1e-4     # a Q16.16 limit differs from the float one by up to 1.5e-5 rad
 CAPTURE_MODES = {0: "sphere", 1: "plane", 2: "either", "sphere": "sphere", "plane": "plane", "either": "either"}
 
 
@@ -154,7 +155,7 @@ def score_commands(frames: dict, rudder_max_rad: float, stern_max_rad: float, rp
     rudder = np.asarray(frames["rudder_cmd_rad"], dtype=float)
     stern = np.asarray(frames["stern_cmd_rad"], dtype=float)
     rpm = np.asarray(frames["rpm_cmd"], dtype=float)
-    tol = 1e-6
+    tol = SATURATION_TOL_RAD
     saturated = ((np.abs(rudder) >= rudder_max_rad - tol) | (np.abs(stern) >= stern_max_rad - tol)
                  | (np.abs(rpm) >= rpm_max - 1e-3))
     psi_corr = np.asarray(frames.get("psi_corr_rad", []), dtype=float)
@@ -247,7 +248,7 @@ def score_leg_activity(frames: dict, legs: list, rudder_max_rad: float, stern_ma
     rudder = np.asarray(frames.get("rudder_cmd_rad", []), dtype=float)
     stern = np.asarray(frames.get("stern_cmd_rad", []), dtype=float)
     rows = []
-    tol = 1e-4    # a Q16.16 limit differs from the float one by up to 1.5e-5 rad
+    tol = SATURATION_TOL_RAD
     for leg in legs:
         seg = (t >= leg["t_start_s"]) & (t <= leg["t_end_s"])
         duration = leg["t_end_s"] - leg["t_start_s"]
