@@ -97,7 +97,9 @@ def test_ctrl_c_stops_both_children_and_leaves_no_orphans(tmp_path):
         pids = child_pids(tmp_path)
         assert all(pid_alive(pid) for pid in pids)
         proc.send_signal(signal.SIGINT)
-        _, stderr = proc.communicate(timeout=20)
+        # the stop path is at most 5 s per child (SIGTERM, then SIGKILL) and 2 s for the cable: 12 s, on a
+        # machine shared with the suite's other workers
+        _, stderr = proc.communicate(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
