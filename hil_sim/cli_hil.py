@@ -11,7 +11,7 @@ COMMANDS = {
     "vehicle": ("hil_sim.commands.vehicle", "check a vehicle file: steady speed, turning circle, pitch response"),
     "report": ("hil_sim.commands.report", "PNG plots of run folders in the manner of the paper's Figs. 4-10"),
     "demo": ("hil_sim.commands.demo", "the reference mission through the two-process UDP HIL bench, with plots"),
-    "bench": ("hil_sim.commands.bench", "run a benchmark (plant, timing, hil, campaign, loiter, all) and print its figures"),
+    "bench": ("hil_sim.commands.bench", "run a benchmark (plant, timing, hil, campaign, loiter, all): its figures"),
     "campaign": ("hil_sim.commands.campaign", "fly every case of a campaign spec (currents, speeds, model error...)"),
 }
 
