@@ -282,7 +282,7 @@ def _nav_numbers(ar: Arith, nav: NavInput) -> tuple:
 
 
 def _active_leg(cfg: FrameConfig, seq: SequencerState) -> LegGeometry:
-    return cfg.hold_leg if seq.mission_complete else cfg.legs[seq.leg_index]
+    return cfg.hold_leg if seq.mission_complete or seq.final_loiter else cfg.legs[seq.leg_index]
 
 
 @dataclass(frozen=True)
@@ -333,7 +333,9 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
         guid_v_state = initial_guidance_state(cfg.guid_v)
         los_state = initial_los_state(cfg.los) if cfg.los is not None else None
         if seq_info.reached_index < len(cfg.loiter_frames) and cfg.loiter_frames[seq_info.reached_index] > 0:
-            seq = replace(seq, loiter_left=cfg.loiter_frames[seq_info.reached_index])
+            # a loiter at the last waypoint comes before the mission's end (the sequencer completes it after)
+            seq = replace(seq, loiter_left=cfg.loiter_frames[seq_info.reached_index],
+                          final_loiter=seq.mission_complete, mission_complete=False)
     if ground_velocity_ned is not None:
         guid_h_state, guid_v_state = _rates_from_velocity(cfg, leg, err, guid_h_state, guid_v_state,
                                                           ground_velocity_ned)
@@ -359,7 +361,7 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
         seq, psi_com, guid_h, los_state = _keyhole(cfg, seq, numbers[5], err, cur, psi_com, guid_h, los_state)
     stop = False
     if seq.loiter_left > 0 or (seq.mission_complete and cfg.end_action == MIS_END_LOITER):
-        k = len(cfg.loiter_laws) - 1 if seq.mission_complete else seq.leg_index   # the waypoint circled
+        k = len(cfg.loiter_laws) - 1 if seq.mission_complete or seq.final_loiter else seq.leg_index  # circled
         c_n, c_e = (cur.cn_hat_m_s, cur.ce_hat_m_s) if cfg.cur.enabled else (ar.zero, ar.zero)
         psi_com, _ = loiter_step(cfg.loiter_laws[k], *cfg.loiter_centres[k], north, east, wrap_pi(ar, numbers[5]),
                                  c_n, c_e, u_com, inv_u)

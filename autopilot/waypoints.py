@@ -92,6 +92,7 @@ class SequencerState:
     mission_complete: bool
     loiter_left: int = 0   # frames still to circle at the waypoint just captured (NAV_LOITER_TIME)
     turn_phase: int = 0    # keyhole turn in progress at the waypoint just captured (autopilot/keyhole.py)
+    final_loiter: bool = False   # the loiter is at the last waypoint: the mission completes when it ends
 
 
 @dataclass(frozen=True)
@@ -282,8 +283,10 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
     if s.mission_complete:
         return s, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
     if s.loiter_left > 0:
-        return (SequencerState(s.leg_index, False, s.loiter_left - 1),
-                SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False))
+        left = s.loiter_left - 1
+        done = left == 0 and s.final_loiter
+        state = SequencerState(s.leg_index, done, left, final_loiter=s.final_loiter and not done)
+        return state, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
     if s.turn_phase != 0:   # the frame steps the keyhole turn; nothing is captured during it
         return s, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
     sw = p.switches[s.leg_index] if p.switches is not None else None

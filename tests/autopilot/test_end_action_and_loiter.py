@@ -75,3 +75,19 @@ def test_a_loiter_waypoint_circles_for_its_time_then_flies_the_next_leg():
     _, state, info = frame_step(cfg, state, nav(299.0, 0.0, 10.0, heading=1.1, t_us=11 * 500_000))
     assert info.psi_com_rad != pytest.approx(1.1 + math.radians(45.0), abs=1e-3)   # back on the leg's guidance
     assert info.leg_index == 1 and not info.mission_complete
+
+
+@pytest.mark.parametrize("arith", ["float", "fixed"])
+def test_a_loiter_at_the_last_waypoint_circles_for_its_time_then_completes(arith):
+    wps = (Waypoint(0.0, 0.0, 5.0), Waypoint(300.0, 0.0, 10.0), Waypoint(300.0, 300.0, 10.0, loiter_s=5.0))
+    cfg = build_frame_config(Mission(waypoints=wps), ParamSet.default().with_values({"MIS_END_ACT": 1}),
+                             "nps_auv_u1p5", arith)
+    state = initial_frame_state(cfg)
+    state = dataclasses.replace(state, seq=dataclasses.replace(state.seq, leg_index=1))
+    _, state, info = frame_step(cfg, state, nav(300.0, 300.5, 10.0, heading=math.pi / 2, t_us=0))
+    assert info.reached_index == 2 and not info.mission_complete and state.seq.loiter_left == 10
+    for k in range(1, 10):                                                     # 5 s = 10 frames with the capture's
+        cmd, state, info = frame_step(cfg, state, nav(300.0, 299.0, 10.0, heading=0.1 * k, t_us=k * 500_000))
+        assert cmd.propeller_rpm > 0.0 and not info.mission_complete           # circling, not surfacing
+    cmd, state, info = frame_step(cfg, state, nav(300.0, 299.0, 10.0, heading=1.0, t_us=10 * 500_000))
+    assert info.mission_complete and cmd.propeller_rpm == 0.0                  # then the end action: surface
