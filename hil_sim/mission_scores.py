@@ -2,9 +2,9 @@
 own track errors). The legs are cut where the autopilot made the next leg active (frames.csv leg_index), so
 each leg is scored over the time it was flown:
 
-- passed: the closest the vehicle came to each waypoint (after its leg started) is within its acceptance radius
-  (for a pass-by turn, grown by the forward shift of the wheel-over point in the TRUE current, as the autopilot
-  grows it with its estimate);
+- passed: the closest the vehicle came to each waypoint (while its leg or the next was active) is within its
+  acceptance radius (for a pass-by turn, grown by the forward shift of the wheel-over point in the TRUE
+  current, as the autopilot grows it with its estimate);
 - overshoot_m: after a turn, how far the vehicle went beyond the new leg's line on the outside of the turn
   (the side it did not come from), over the whole time the leg was active;
 - coverage: the fraction of the leg's length (1 m bins along it) where the vehicle was within 1 m of the line
@@ -81,7 +81,10 @@ def score_mission(truth: dict, frames: dict, waypoints_ned, turn_plans, speeds_m
         t0 = starts[k]
         t1 = starts[k + 1] if k + 1 < len(legs) else end_t
         seg = (t >= t0) & (t <= t1)
-        after = t >= t0
+        # the waypoint is passed while its leg or the next one is active (a pass-by or keyhole turn passes it
+        # early in the next leg); a later pass near it does not count
+        t2 = starts[k + 2] if k + 2 < len(legs) else end_t
+        after = (t >= t0) & (t <= t2)
         row = {"leg": k, "length_m": leg.length_m, "flown": bool(np.any(seg)) and math.isfinite(t0)}
         dist_wp = np.sqrt(np.sum((pos[after] - leg.target) ** 2, axis=1)) if np.any(after) else np.array([np.inf])
         row["closest_m"] = float(np.min(dist_wp))
