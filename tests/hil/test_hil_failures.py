@@ -7,6 +7,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -85,10 +86,27 @@ def wait_for_log(path, text: str, timeout_s: float = 30.0) -> None:
         time.sleep(0.02)
 
 
+def _as_from_a_terminal() -> None:
+    """The child starts with SIGINT at its default and unblocked, as a shell's foreground job does (a process
+    inherits an ignored or blocked SIGINT; the suite's worker processes may have either from earlier tests)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+def _signal_masks(pid: int) -> str:
+    try:
+        lines = Path(f"/proc/{pid}/status").read_text().splitlines()
+    except OSError:
+        return "?"
+    return " ".join(line for line in lines if line.startswith(("SigBlk", "SigIgn")))
+
+
 def test_ctrl_c_stops_both_children_and_leaves_no_orphans(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "hil_sim.cli_hil", "run", "--scenario", "paper-current",
                              "--link", "pty", "--realtime", "--out", str(tmp_path)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_as_from_a_terminal)
+    masks = "?"
     try:
         wait_for_file(tmp_path / "hil_processes.json")
         # both children past start-up (their stop handlers are installed before they log these lines)
@@ -96,10 +114,13 @@ def test_ctrl_c_stops_both_children_and_leaves_no_orphans(tmp_path):
         wait_for_log(tmp_path / "autopilot.log", "state stream started")
         pids = child_pids(tmp_path)
         assert all(pid_alive(pid) for pid in pids)
+        masks = _signal_masks(proc.pid)
         proc.send_signal(signal.SIGINT)
-        # the stop path is at most 5 s per child (SIGTERM, then SIGKILL) and 2 s for the cable: 12 s, on a
-        # machine shared with the suite's other workers
-        _, stderr = proc.communicate(timeout=30)
+        # the stop path is at most 5 s per child (SIGTERM, then SIGKILL) and 2 s for the cable: 12 s
+        try:
+            _, stderr = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired as exc:
+            raise AssertionError(f"the bench did not stop within 30 s of SIGINT (its signal masks: {masks})") from exc
     finally:
         if proc.poll() is None:
             proc.kill()
