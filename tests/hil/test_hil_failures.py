@@ -88,7 +88,7 @@ def wait_for_log(path, text: str, timeout_s: float = 30.0) -> None:
 
 def _as_from_a_terminal() -> None:
     """The child starts with SIGINT at its default and unblocked, as a shell's foreground job does (a process
-    inherits an ignored or blocked SIGINT; the suite's worker processes may have either from earlier tests)."""
+    inherits an ignored SIGINT: a suite started in the background, `nohup make test &`, ignores it)."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
@@ -118,9 +118,9 @@ def test_ctrl_c_stops_both_children_and_leaves_no_orphans(tmp_path):
         proc.send_signal(signal.SIGINT)
         # the stop path is at most 5 s per child (SIGTERM, then SIGKILL) and 2 s for the cable: 12 s
         try:
-            _, stderr = proc.communicate(timeout=30)
+            _, stderr = proc.communicate(timeout=20)
         except subprocess.TimeoutExpired as exc:
-            raise AssertionError(f"the bench did not stop within 30 s of SIGINT (its signal masks: {masks})") from exc
+            raise AssertionError(f"the bench did not stop within 20 s of SIGINT (its signal masks: {masks})") from exc
     finally:
         if proc.poll() is None:
             proc.kill()
