@@ -214,9 +214,14 @@ def _with(s: NavState, **changes) -> NavState:
 
 def _kf1(p: NavParams, x, pn, innov):
     """Measurement update of a normalised scalar filter: (x, pn) after the innovation `innov`."""
-    inv_s = ratio(p.rt, p.one, pn + p.one)
-    k = pn * inv_s
-    return x + k * innov, pn * inv_s
+    k = _gain1(p, pn)
+    return x + k * innov, k
+
+
+def _gain1(p: NavParams, pn):
+    """Gain (and posterior normalised variance: the same number) of a normalised scalar filter, Pn / (Pn + 1).
+    Axes that share one Pn share it: computed once per sample, not once per axis."""
+    return pn * ratio(p.rt, p.one, pn + p.one)
 
 
 def _grow(p: NavParams, pn, c, dt):
@@ -269,9 +274,10 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     q_pred = s.q_rate + q_dot * dt
     if s.vel_ready:
         s = _with(s, v=s.v + v_dot * dt, w=s.w + w_dot * dt, pn_vel=_walk(p, s.pn_vel, p.c_vel, dt))
-    p_rate, pn_r = _kf1(p, s.p_rate, pn_rate, pr - s.p_rate)
-    q_rate, _ = _kf1(p, q_pred, pn_rate, qr - q_pred)
-    r_rate, _ = _kf1(p, r_pred, pn_rate, rr - r_pred)
+    pn_r = _gain1(p, pn_rate)    # p, q, r share it (and the posterior variance is the gain)
+    p_rate = s.p_rate + pn_r * (pr - s.p_rate)
+    q_rate = q_pred + pn_r * (qr - q_pred)
+    r_rate = r_pred + pn_r * (rr - r_pred)
     # the angles integrate the filtered rates (trapezoid over the interval): their error is the rate
     # filter's, pn_r of the gyro variance, not one raw gyro sample's
     half_dt = dt * p.half
@@ -282,8 +288,9 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     # (NAV_ATT_TURN_FR, correlated over about 1 s), which the angle integrates
     pn_att = clamp(_grow(p, s.pn_att, p.c_att_rw, dt) + p.c_att_turn * dt * q_rate * q_rate, p.var_min, p.pn_max)
     pn_hdg = clamp(_grow(p, s.pn_hdg, p.c_hdg_rw, dt) + p.c_hdg_turn * dt * r_rate * r_rate, p.var_min, p.pn_max)
-    roll, pn_roll = _kf1(p, roll_pred, pn_att, roll_m - roll_pred)
-    pitch, _ = _kf1(p, pitch_pred, pn_att, pitch_m - pitch_pred)
+    pn_roll = _gain1(p, pn_att)
+    roll = roll_pred + pn_roll * (roll_m - roll_pred)
+    pitch = pitch_pred + pn_roll * (pitch_m - pitch_pred)
     heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
     return _with(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
                    pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r)
@@ -330,10 +337,8 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
         return s
     wu, wv, ww = n(d.wt_u_m_s), n(d.wt_v_m_s), n(d.wt_w_m_s)
     if s.vel_ready:
-        pn_vel = s.pn_vel
-        u, pn_u = _kf1(p, s.u, pn_vel, wu - s.u)
-        v, _ = _kf1(p, s.v, pn_vel, wv - s.v)
-        w, _ = _kf1(p, s.w, pn_vel, ww - s.w)
+        pn_u = _gain1(p, s.pn_vel)
+        u, v, w = s.u + pn_u * (wu - s.u), s.v + pn_u * (wv - s.v), s.w + pn_u * (ww - s.w)
     else:
         u, v, w, pn_u = wu, wv, ww, p.one
     vn, ve, vd = body_to_ned(ar, s.roll, s.pitch, s.heading, u, v, w)
