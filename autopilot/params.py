@@ -104,7 +104,7 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_DVW_SIG_MPS", "m/s", 0.0005, 1.0, 0.02, "DVL water-track noise, 1 sigma"),
     ParamDef("NAV_VEL_ACC_MPS2", "m/s^2", 0.0001, 10.0, 0.0005, "velocity filter: model error, per sqrt(Hz)"),
     ParamDef("NAV_DEP_SIG_M", "m", 0.001, 5.0, 0.02, "pressure depth noise, 1 sigma"),
-    ParamDef("NAV_CUR_RW_CMS", "cm/s/sqrt(s)", 0.0, 10.0, 0.2, "random walk of the current state"),
+    ParamDef("NAV_CUR_RW_CMS", "cm/s/sqrt(s)", 0.0, 10.0, 0.05, "random walk of the current state"),
     ParamDef("NAV_GATE_FIX", "-", 1.0, 1000.0, 13.8, "chi-square gate, 2 dof (fixes, bottom track)"),
     ParamDef("NAV_GATE_1D", "-", 1.0, 1000.0, 10.8, "chi-square gate, 1 dof (depth)"),
     ParamDef("NAV_RING_LEN", "-", 2, 64, 16, "past states kept for late fixes (DVL samples)", integer=True),
@@ -135,7 +135,7 @@ PARAM_TABLE: tuple = (
              integer=True),
     ParamDef("NAV_ATT_RW_FR", "-", 0.01, 1.0, 0.6,
              "attitude filters: angle walk on the filtered rate, fraction of one gyro sample's"),
-    ParamDef("NAV_DR_ERR_CMS", "cm/s", 0.0, 100.0, 3.0,
+    ParamDef("NAV_DR_ERR_CMS", "cm/s", 0.0, 100.0, 0.0,
              "dead-reckoning velocity error (heading bias, DVL scale) that turns with the vehicle"),
     ParamDef("NAV_ATT_TURN_FR", "-", 0.0, 1.0, 0.01,
              "attitude filters: fraction of a manoeuvre's rate the filtered rate may miss"),
@@ -153,6 +153,13 @@ PARAM_TABLE: tuple = (
     ParamDef("WP_KH_OUT_DEG", "deg", 0.0, 90.0, 20.0, "keyhole: heading short of the next course at hand-over"),
     ParamDef("WP_KH_LEAD_M", "m", 0.0, 100.0, 15.0, "keyhole: turn-away begins this far before the waypoint"),
     ParamDef("WP_WO_SHIFT_R", "-", 0.0, 100.0, 1.0, "largest current shift of a wheel-over point, in WP_TURN_R_M"),
+    # navigation filter: DVL scale and heading bias states (docs/navigation.md), priors of the `mems` class
+    ParamDef("NAV_SCL_SIG_PCT", "%", 0.01, 20.0, 1.0, "DVL scale error prior, 1 sigma"),
+    ParamDef("NAV_HB_SIG_DEG", "deg", 0.01, 20.0, 1.0, "AHRS heading bias prior, 1 sigma"),
+    ParamDef("NAV_SCL_RW_PCT", "%/sqrt(s)", 0.0, 1.0, 0.0, "random walk of the DVL scale state"),
+    ParamDef("NAV_HB_RW_DEG", "deg/sqrt(s)", 0.0, 1.0, 0.0, "random walk of the heading bias state"),
+    ParamDef("NAV_DR_TAU_S", "s", 0.2, 600.0, 5.0,
+             "dead reckoning: low-pass of the measured minus the filtered water velocity"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from autopilot.arith import clamp
 from autopilot.nav.filter import NavParams, NavState
+from autopilot.nav.horizontal import velocity_error
 from autopilot.nav.health import HealthParams, health_flags
 from autopilot.nav.scalar import seconds
 from autopilot.records import NavInput
@@ -55,11 +56,12 @@ def nav_output(p: NavParams, h: HealthParams, s: NavState, t_us: int):
     go = clamp(dt * p.inv_out_tau, ar.zero, p.one)
     off_cn = s.off_cn_cms + (s.lag_cn_cms - s.off_cn_cms) * go
     off_ce = s.off_ce_cms + (s.lag_ce_cms - s.off_ce_cms) * go
-    vn = s.vn_in + (s.cn_cms + off_cn) * p.m_per_cm
-    ve = s.ve_in + (s.ce_cms + off_ce) * p.m_per_cm
+    en, ee = velocity_error((s.pn_m, s.pe_m, s.cn_cms, s.ce_cms, s.sc_pct, s.hb_crad), s.vn_sm, s.ve_sm)
+    vn = s.vn_sm + (en + off_cn) * p.m_per_cm
+    ve = s.ve_sm + (ee + off_ce) * p.m_per_cm
     # the position extrapolated as the state will be predicted (on c, not on the smoothed c of the output)
-    north = s.pn_m + s.off_n_m + (s.lag_n_m - s.off_n_m) * go + (s.vn_in + s.cn_cms * p.m_per_cm) * dt
-    east = s.pe_m + s.off_e_m + (s.lag_e_m - s.off_e_m) * go + (s.ve_in + s.ce_cms * p.m_per_cm) * dt
+    north = s.pn_m + s.off_n_m + (s.lag_n_m - s.off_n_m) * go + (s.vn_sm + en * p.m_per_cm) * dt
+    east = s.pe_m + s.off_e_m + (s.lag_e_m - s.off_e_m) * go + (s.ve_sm + ee * p.m_per_cm) * dt
     depth = s.depth + s.vd_in * seconds(ar, t_us - s.t_depth_us)
     nav = NavInput(t_us=t_us, north_m=f(north), east_m=f(east), depth_m=f(depth), roll_rad=f(s.roll),
                    pitch_rad=f(s.pitch), heading_rad=f(s.heading), u_m_s=f(s.u), v_m_s=f(s.v), w_m_s=f(s.w),

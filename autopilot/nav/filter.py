@@ -50,6 +50,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 from autopilot.arith import Arith, clamp, sin_cos_approx, wrap_pi
+from autopilot.nav import horizontal as hz
 from autopilot.nav.samples import AhrsSample, DepthSample, DvlSample, FixSample
 from autopilot.nav.scalar import RatioTable, make_ratio_table, ratio, seconds
 from autopilot.params import ParamSet
@@ -60,6 +61,7 @@ POS_VAR_MAX_M2 = 1.0e4    # horizontal covariance clamp (100 m 1-sigma)
 CUR_VAR_INIT = 1.0e4      # (cm/s)^2: 1 m/s 1-sigma, nothing known of the current at start
 CUR_VAR_MAX = 1.0e4
 VAR_MIN = 1.0e-4
+BIAS_VAR_MAX = 1.0e4     # %^2 and crad^2: far beyond any real DVL scale or heading bias
 
 
 @dataclass(frozen=True)
@@ -81,6 +83,10 @@ class NavParams:
     q_pos: Any             # water-track variance (m^2/s^2): position variance grows by q_pos * dt^2
     q_cur: Any             # current random walk ((cm/s)^2 per s)
     q_turn: Any            # (dead-reckoning velocity error, cm/s)^2: c's variance grows by it per rad turned
+    q_scale: Any           # random walk of the DVL scale correction (%^2 per s)
+    q_hbias: Any           # random walk of the heading bias (crad^2 per s)
+    cov_init: tuple        # the horizontal covariance before the first fix (priors of c, k, b)
+    var_max6: tuple        # the clamp of each horizontal variance
     r_bottom: Any          # variance of 100 (v_bottom - v_water) ((cm/s)^2)
     gate_fix: Any
     gate_1d: Any
@@ -96,6 +102,7 @@ class NavParams:
     ring_len: int
     inv_out_tau: Any       # 1 / NAV_OUT_TAU_S
     rej_reset: int         # NAV_REJ_RESET: consecutive gate rejections after which a sample is accepted
+    inv_dr_tau: Any        # 1 / NAV_DR_TAU_S
 
 
 @dataclass(frozen=True)
@@ -120,6 +127,10 @@ class NavState:
     pn_vel: Any
     vn_in: Any             # water velocity rotated to NED (m/s): the dead-reckoning input
     ve_in: Any
+    vn_sm: Any             # the filtered water velocity rotated to NED (m/s): what guidance is given
+    ve_sm: Any
+    dr_n: Any              # low-passed (measured - filtered) water velocity, NED (m/s)
+    dr_e: Any
     vd_in: Any             # down velocity (the filtered water velocity rotated; no vertical current assumed)
     depth_ready: bool
     t_depth_us: int
@@ -132,9 +143,11 @@ class NavState:
     pe_m: Any
     cn_cms: Any
     ce_cms: Any
-    p_pp: Any
-    p_pc: Any
-    p_cc: Any
+    sc_pct: Any            # DVL scale correction (%): the true water speed is (1 + sc / 100) of the DVL's
+    hb_crad: Any           # heading bias (centiradians): the AHRS heading reads hb / 100 rad high
+    cov: tuple             # the horizontal covariance (autopilot.nav.horizontal: 21 numbers)
+    p_pp: Any              # the larger position variance (m^2), for health and the logs
+    p_cc: Any              # the larger current variance ((cm/s)^2)
     off_n_m: Any           # output offset (output = state + offset), decaying to zero
     off_e_m: Any
     off_cn_cms: Any        # the same for the current handed to guidance (velocity over the ground)
@@ -145,7 +158,7 @@ class NavState:
     lag_ce_cms: Any
     rudder_rad: Any        # the commands in force (the firmware's last output), inputs of the models
     stern_rad: Any
-    ring: tuple            # (t_us, pn, pe, cn, ce, p_pp, p_pc, p_cc, vn_in, ve_in), oldest first
+    ring: tuple            # (t_us, horizontal state, covariance, vn_in, ve_in), oldest first
     fixes_accepted: int = 0
     fixes_rejected: int = 0
     fixes_late: int = 0
@@ -174,22 +187,36 @@ def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
         m_v=ar.vec(params[f"NAV_M_V{k}"] for k in "VRD"), m_r=ar.vec(params[f"NAV_M_R{k}"] for k in "VRD"),
         m_w=ar.vec(params[f"NAV_M_W{k}"] for k in "TWQD"), m_q=ar.vec(params[f"NAV_M_Q{k}"] for k in "TWQD"),
         q_pos=n(sig_wt ** 2), q_cur=n(params["NAV_CUR_RW_CMS"] ** 2), q_turn=n(params["NAV_DR_ERR_CMS"] ** 2),
+        q_scale=n(params["NAV_SCL_RW_PCT"] ** 2), q_hbias=n((CM_PER_M * rad(params["NAV_HB_RW_DEG"])) ** 2),
+        cov_init=_cov_init(ar, params), var_max6=ar.vec((POS_VAR_MAX_M2, POS_VAR_MAX_M2, CUR_VAR_MAX, CUR_VAR_MAX,
+                                                          BIAS_VAR_MAX, BIAS_VAR_MAX)),
         r_bottom=n(CM_PER_M ** 2 * (sig_bt ** 2 + sig_wt ** 2)),
         gate_fix=n(params["NAV_GATE_FIX"]), gate_1d=n(params["NAV_GATE_1D"]),
         cm_per_m=n(CM_PER_M), m_per_cm=n(1.0 / CM_PER_M), one=ar.one, half=n(0.5), pn_max=n(PN_MAX),
         pos_var_max=n(POS_VAR_MAX_M2), cur_var_max=n(CUR_VAR_MAX), var_min=n(VAR_MIN), cur_var_init=n(CUR_VAR_INIT),
         ring_len=int(params["NAV_RING_LEN"]), inv_out_tau=n(1.0 / params["NAV_OUT_TAU_S"]),
-        rej_reset=int(params["NAV_REJ_RESET"]),
+        rej_reset=int(params["NAV_REJ_RESET"]), inv_dr_tau=n(1.0 / params["NAV_DR_TAU_S"]),
     )
+
+
+def _cov_init(ar: Arith, params: ParamSet) -> tuple:
+    """Diagonal priors: position unknown, current 1 m/s, the DVL scale and heading bias of the datasheet."""
+    diag = (POS_VAR_MAX_M2, POS_VAR_MAX_M2, CUR_VAR_INIT, CUR_VAR_INIT, params["NAV_SCL_SIG_PCT"] ** 2,
+            (CM_PER_M * math.radians(params["NAV_HB_SIG_DEG"])) ** 2)
+    cov = [0.0] * hz.N_COV
+    for i, v in enumerate(diag):
+        cov[hz.DIAG[i]] = max(v, VAR_MIN)
+    return ar.vec(cov)
 
 
 def initial_nav_state(p: NavParams) -> NavState:
     z = p.ar.zero
     return NavState(att_ready=False, t_att_us=0, roll=z, pitch=z, heading=z, pn_att=p.one, pn_hdg=p.one,
                     p_rate=z, q_rate=z, r_rate=z, pn_rate=p.one, vel_ready=False, t_dvl_us=0, t_bottom_us=0,
-                    u=z, v=z, w=z, pn_vel=p.one, vn_in=z, ve_in=z, vd_in=z, depth_ready=False, t_depth_us=0,
+                    u=z, v=z, w=z, pn_vel=p.one, vn_in=z, ve_in=z, vn_sm=z, ve_sm=z, dr_n=z, dr_e=z, vd_in=z, depth_ready=False, t_depth_us=0,
                     depth=z, pn_depth=p.one, pos_ready=False, t_pos_us=0, t_fix_us=0, pn_m=z, pe_m=z, cn_cms=z,
-                    ce_cms=z, p_pp=p.pos_var_max, p_pc=z, p_cc=p.cur_var_init, off_n_m=z, off_e_m=z,
+                    ce_cms=z, sc_pct=z, hb_crad=z, cov=p.cov_init, p_pp=p.pos_var_max, p_cc=p.cur_var_init,
+                    off_n_m=z, off_e_m=z,
                     off_cn_cms=z, off_ce_cms=z, lag_n_m=z, lag_e_m=z, lag_cn_cms=z, lag_ce_cms=z,
                     rudder_rad=z, stern_rad=z,
                     ring=())
@@ -308,21 +335,43 @@ def body_to_ned(ar: Arith, roll, pitch, heading, u, v, w) -> tuple:
     return fwd * cpsi - stbd * spsi, fwd * spsi + stbd * cpsi, down
 
 
+def _x(s: NavState) -> tuple:
+    """The horizontal state vector (autopilot.nav.horizontal)."""
+    return s.pn_m, s.pe_m, s.cn_cms, s.ce_cms, s.sc_pct, s.hb_crad
+
+
+def _x_fields(p: NavParams, x: tuple, cov: tuple) -> dict:
+    """NavState fields of a horizontal state and covariance (the covariance's diagonal held in range)."""
+    cov = hz.clamp_diag(cov, p.var_min, p.var_max6)
+    d = hz.DIAG
+    p_pp = cov[d[0]] if cov[d[0]] > cov[d[1]] else cov[d[1]]
+    p_cc = cov[d[2]] if cov[d[2]] > cov[d[3]] else cov[d[3]]
+    return dict(pn_m=x[0], pe_m=x[1], cn_cms=x[2], ce_cms=x[3], sc_pct=x[4], hb_crad=x[5], cov=cov,
+                p_pp=p_pp, p_cc=p_cc)
+
+
+def _q_diag(p: NavParams, s: NavState, dt) -> tuple:
+    """Process noise of a horizontal prediction over dt."""
+    turn = s.r_rate * dt   # the dead-reckoning error (heading bias, DVL scale) turns with the vehicle
+    if turn < p.ar.zero:
+        turn = p.ar.zero - turn
+    q_pos = p.q_pos * (dt * dt)
+    q_cur = p.q_cur * dt + p.q_turn * turn
+    return q_pos, q_pos, q_cur, q_cur, p.q_scale * dt, p.q_hbias * dt
+
+
 def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     """Horizontal prediction from s.t_pos_us to t_us on the stored velocity input."""
     dt = seconds(p.ar, t_us - s.t_pos_us)
     a = dt * p.m_per_cm
-    pn = s.pn_m + (s.vn_in + s.cn_cms * p.m_per_cm) * dt
-    pe = s.pe_m + (s.ve_in + s.ce_cms * p.m_per_cm) * dt
-    p_pp = clamp(s.p_pp + a * (s.p_pc + s.p_pc + a * s.p_cc) + p.q_pos * (dt * dt), p.var_min, p.pos_var_max)
-    p_pc = s.p_pc + a * s.p_cc
-    turn = s.r_rate * dt   # the dead-reckoning error (heading bias, DVL scale) turns with the vehicle
-    if turn < p.ar.zero:
-        turn = p.ar.zero - turn
-    p_cc = clamp(s.p_cc + p.q_cur * dt + p.q_turn * turn, p.var_min, p.cur_var_max)
+    en, ee = hz.velocity_error(_x(s), s.vn_in, s.ve_in)
+    pn = s.pn_m + s.vn_in * dt + en * a
+    pe = s.pe_m + s.ve_in * dt + ee * a
+    cov = hz.predict(s.cov, a, s.vn_in, s.ve_in, _q_diag(p, s, dt))
     go = clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
     keep = p.one - go
-    return _with(s, t_pos_us=t_us, pn_m=pn, pe_m=pe, p_pp=p_pp, p_pc=p_pc, p_cc=p_cc,
+    x = (pn, pe, s.cn_cms, s.ce_cms, s.sc_pct, s.hb_crad)
+    return _with(s, t_pos_us=t_us, **_x_fields(p, x, cov),
                    off_n_m=s.off_n_m * keep + s.lag_n_m * go, off_e_m=s.off_e_m * keep + s.lag_e_m * go,
                    off_cn_cms=s.off_cn_cms * keep + s.lag_cn_cms * go,
                    off_ce_cms=s.off_ce_cms * keep + s.lag_ce_cms * go,
@@ -341,17 +390,30 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
         u, v, w = s.u + pn_u * (wu - s.u), s.v + pn_u * (wv - s.v), s.w + pn_u * (ww - s.w)
     else:
         u, v, w, pn_u = wu, wv, ww, p.one
-    vn, ve, vd = body_to_ned(ar, s.roll, s.pitch, s.heading, u, v, w)
+    vn_sm, ve_sm, vd = body_to_ned(ar, s.roll, s.pitch, s.heading, u, v, w)
+    # dead reckoning on the measured water track: its noise is white and integrates to little; the filtered
+    # velocities lag (u) or follow a model that misses some of the sway (v), errors that do not average out
+    vn_raw, ve_raw, _ = body_to_ned(ar, s.roll, s.pitch, s.heading, wu, wv, ww)
+    # ... through a low-pass of its difference from the filtered one: the model's slow errors pass, the
+    # noise's frame-to-frame wander (which the heading law would turn into rudder steps) does not
+    if s.vel_ready:
+        g = clamp(seconds(ar, d.t_us - s.t_dvl_us) * p.inv_dr_tau, ar.zero, p.one)
+        dr_n = s.dr_n + (vn_raw - vn_sm - s.dr_n) * g
+        dr_e = s.dr_e + (ve_raw - ve_sm - s.dr_e) * g
+    else:
+        dr_n, dr_e = ar.zero, ar.zero
+    vn, ve = vn_sm + dr_n, ve_sm + dr_e
     if s.pos_ready:
         s = _predict_pos(p, s, d.t_us)
-    s = _with(s, vel_ready=True, t_dvl_us=d.t_us, u=u, v=v, w=w, pn_vel=pn_u, vn_in=vn, ve_in=ve, vd_in=vd)
+    s = _with(s, vel_ready=True, t_dvl_us=d.t_us, u=u, v=v, w=w, pn_vel=pn_u, vn_in=vn, ve_in=ve, vd_in=vd,
+              vn_sm=vn_sm, ve_sm=ve_sm, dr_n=dr_n, dr_e=dr_e)
     if d.bottom_valid:
         bn, be, _ = body_to_ned(ar, s.roll, s.pitch, s.heading, n(d.bt_u_m_s), n(d.bt_v_m_s), n(d.bt_w_m_s))
         s = _with(s, t_bottom_us=d.t_us)
         if s.pos_ready:
             s = _bottom_update(p, s, (bn - vn) * p.cm_per_m, (be - ve) * p.cm_per_m)
     if s.pos_ready:
-        entry = (s.t_pos_us, s.pn_m, s.pe_m, s.cn_cms, s.ce_cms, s.p_pp, s.p_pc, s.p_cc, s.vn_in, s.ve_in)
+        entry = (s.t_pos_us, _x(s), s.cov, s.vn_in, s.ve_in)
         ring = s.ring + (entry,)
         if len(ring) > p.ring_len:
             ring = ring[1:]
@@ -359,25 +421,28 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     return s
 
 
-def _hold_back(s: NavState, dn, de, dcn, dce) -> dict:
-    """A correction of the state is held back from the output: minus it into both smoothing stages."""
+def _hold_back(p: NavParams, s: NavState, x_old: tuple, x_new: tuple) -> dict:
+    """A correction of the state is held back from the output: minus it into both smoothing stages (the
+    velocity's: of c + k d + b d_perp at the present water velocity)."""
+    dn, de = x_new[0] - x_old[0], x_new[1] - x_old[1]
+    vn0, ve0 = hz.velocity_error(x_old, s.vn_sm, s.ve_sm)
+    vn1, ve1 = hz.velocity_error(x_new, s.vn_sm, s.ve_sm)
+    dcn, dce = vn1 - vn0, ve1 - ve0
     return dict(off_n_m=s.off_n_m - dn, off_e_m=s.off_e_m - de, off_cn_cms=s.off_cn_cms - dcn,
                 off_ce_cms=s.off_ce_cms - dce, lag_n_m=s.lag_n_m - dn, lag_e_m=s.lag_e_m - de,
                 lag_cn_cms=s.lag_cn_cms - dcn, lag_ce_cms=s.lag_ce_cms - dce)
 
 
 def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
-    inn, ine = zn_cms - s.cn_cms, ze_cms - s.ce_cms
-    inv_s = ratio(p.rt, p.one, s.p_cc + p.r_bottom)
-    if (inn * inn + ine * ine) * inv_s > p.gate_fix:
+    """Bottom track minus water track measures the current (c_n, c_e) directly (its own scale and heading
+    errors act on the current only: a second-order term)."""
+    x = _x(s)
+    m2, m3 = hz.col(s.cov, 2), hz.col(s.cov, 3)
+    x_new, cov, ok = hz.update2(p.rt, p.one, x, s.cov, 2, 3, zn_cms - x[2], ze_cms - x[3], m2, m3, m2, m3,
+                                p.r_bottom, p.gate_fix)
+    if not ok:
         return _with(s, bottom_rejected=s.bottom_rejected + 1)
-    kp, kc = s.p_pc * inv_s, s.p_cc * inv_s
-    dn, de = kp * inn, kp * ine
-    dcn, dce = kc * inn, kc * ine
-    return _with(s, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, cn_cms=s.cn_cms + dcn, ce_cms=s.ce_cms + dce,
-                   **_hold_back(s, dn, de, dcn, dce),
-                   p_pp=clamp(s.p_pp - kp * s.p_pc, p.var_min, p.pos_var_max),
-                   p_pc=s.p_pc - kp * s.p_cc, p_cc=clamp(s.p_cc - kc * s.p_cc, p.var_min, p.cur_var_max))
+    return _with(s, **_x_fields(p, x_new, cov), **_hold_back(p, s, x, x_new))
 
 
 def _depth(p: NavParams, s: NavState, d: DepthSample) -> NavState:
@@ -399,6 +464,16 @@ def _depth(p: NavParams, s: NavState, d: DepthSample) -> NavState:
     return _with(s, t_depth_us=d.t_us, depth=depth, pn_depth=pn, depth_rej_run=0)
 
 
+def _restart_cov(p: NavParams, cov: tuple, r) -> tuple:
+    """The covariance of a position restarted from a fix of variance r: position uncorrelated with the rest."""
+    out = list(cov)
+    for i in (0, 1):
+        for j in range(hz.N_STATES):
+            out[hz.IDX[i][j]] = p.ar.zero
+        out[hz.IDX[i][i]] = r
+    return tuple(out)
+
+
 def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     ar = p.ar
     n = ar.num
@@ -407,43 +482,57 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     if not s.pos_ready:
         if not s.vel_ready:
             return s
-        return _with(s, pos_ready=True, t_pos_us=s.t_dvl_us, t_fix_us=f.t_us, pn_m=zn, pe_m=ze,
-                       p_pp=clamp(r, p.var_min, p.pos_var_max), p_pc=ar.zero, p_cc=p.cur_var_init,
+        x = (zn, ze, ar.zero, ar.zero, ar.zero, ar.zero)
+        cov = _restart_cov(p, p.cov_init, clamp(r, p.var_min, p.pos_var_max))
+        return _with(s, pos_ready=True, t_pos_us=s.t_dvl_us, t_fix_us=f.t_us, **_x_fields(p, x, cov),
                        fixes_accepted=s.fixes_accepted + 1, fix_rej_run=0)
+    # the newest stored state at or before the measurement time, and the water-velocity displacement since
+    # it (for the cross-covariance of now with then)
     past = None
-    for entry in reversed(s.ring):
-        if entry[0] <= f.t_us:
-            past = entry
+    k_past = 0
+    ring = s.ring
+    for k in range(len(ring) - 1, -1, -1):
+        if ring[k][0] <= f.t_us:
+            past = ring[k]
+            k_past = k
             break
     if past is None:
         if f.t_us < s.t_pos_us:
             return _with(s, fixes_late=s.fixes_late + 1)
-        past = (s.t_pos_us, s.pn_m, s.pe_m, s.cn_cms, s.ce_cms, s.p_pp, s.p_pc, s.p_cc, s.vn_in, s.ve_in)
-    t0, pn0, pe0, cn0, ce0, ppp0, ppc0, pcc0, vn0, ve0 = past
-    # the stored state predicted forward to the measurement time (a fix newer than the state: to t_fix)
-    dt0 = seconds(ar, f.t_us - t0)
-    a0 = dt0 * p.m_per_cm
-    pn_f = pn0 + (vn0 + cn0 * p.m_per_cm) * dt0
-    pe_f = pe0 + (ve0 + ce0 * p.m_per_cm) * dt0
-    ppp = ppp0 + a0 * (ppc0 + ppc0 + a0 * pcc0) + p.q_pos * (dt0 * dt0)
-    ppc = ppc0 + a0 * pcc0
+        past = (s.t_pos_us, _x(s), s.cov, s.vn_in, s.ve_in)
+        k_past = len(ring)
     if f.t_us > s.t_pos_us:
         s = _predict_pos(p, s, f.t_us)
-    inn, ine = zn - pn_f, ze - pe_f
-    inv_s = ratio(p.rt, p.one, ppp + r)
-    if (inn * inn + ine * ine) * inv_s > p.gate_fix and s.fix_rej_run < p.rej_reset:
-        return _with(s, fixes_rejected=s.fixes_rejected + 1, fix_rej_run=s.fix_rej_run + 1)
-    if s.fix_rej_run >= p.rej_reset:   # the estimate, not the fixes, has left: restart from this fix
-        return _with(s, t_fix_us=f.t_us, pn_m=zn, pe_m=ze, p_pp=clamp(r, p.var_min, p.pos_var_max),
-                       p_pc=ar.zero, fix_rej_run=0, fixes_accepted=s.fixes_accepted + 1)
-    # cross-covariance of the present state with the state at t_fix: F(now - t_fix) P(t_fix) H^T
+    t0, x0, cov0, vn0, ve0 = past
+    # the stored state predicted forward to the measurement time
+    dt0 = seconds(ar, f.t_us - t0)
+    a0 = dt0 * p.m_per_cm
+    en, ee = hz.velocity_error(x0, vn0, ve0)
+    xf_n = x0[0] + vn0 * dt0 + en * a0
+    xf_e = x0[1] + ve0 * dt0 + ee * a0
+    cov_f = hz.predict(cov0, a0, vn0, ve0, _q_diag(p, s, dt0))
+    # from the measurement time to now: elapsed time and water-velocity displacement, segment by segment
+    t_prev, sn, se = f.t_us, ar.zero, ar.zero
+    vn_seg, ve_seg = vn0, ve0
+    for k in range(k_past + 1, len(ring)):
+        dt_k = seconds(ar, ring[k][0] - t_prev)
+        sn, se = sn + vn_seg * dt_k, se + ve_seg * dt_k
+        t_prev, vn_seg, ve_seg = ring[k][0], ring[k][3], ring[k][4]
+    dt_k = seconds(ar, s.t_pos_us - t_prev)
+    sn, se = sn + vn_seg * dt_k, se + ve_seg * dt_k
     a = seconds(ar, s.t_pos_us - f.t_us) * p.m_per_cm
-    kp = (ppp + a * ppc) * inv_s
-    kc = ppc * inv_s
-    dn, de = kp * inn, kp * ine
-    dcn, dce = kc * inn, kc * ine
-    return _with(s, t_fix_us=f.t_us, pn_m=s.pn_m + dn, pe_m=s.pe_m + de, cn_cms=s.cn_cms + dcn,
-                   ce_cms=s.ce_cms + dce, **_hold_back(s, dn, de, dcn, dce),
-                   p_pp=clamp(s.p_pp - kp * (ppp + a * ppc), p.var_min, p.pos_var_max),
-                   p_pc=s.p_pc - kp * ppc, p_cc=clamp(s.p_cc - kc * ppc, p.var_min, p.cur_var_max),
+    sn, se = sn * p.m_per_cm, se * p.m_per_cm
+    m0, m1 = hz.col(cov_f, 0), hz.col(cov_f, 1)
+    c0, c1 = hz.phi_col(m0, a, sn, se), hz.phi_col(m1, a, sn, se)
+    x = _x(s)
+    x_new, cov, ok = hz.update2(p.rt, p.one, x, s.cov, 0, 1, zn - xf_n, ze - xf_e, m0, m1, c0, c1, r,
+                                p.gate_fix)
+    if not ok and s.fix_rej_run < p.rej_reset:
+        return _with(s, fixes_rejected=s.fixes_rejected + 1, fix_rej_run=s.fix_rej_run + 1)
+    if not ok:   # the estimate, not the fixes, has left: restart the position from this fix
+        x = (zn, ze, s.cn_cms, s.ce_cms, s.sc_pct, s.hb_crad)
+        cov = _restart_cov(p, s.cov, clamp(r, p.var_min, p.pos_var_max))
+        return _with(s, t_fix_us=f.t_us, **_x_fields(p, x, cov), fix_rej_run=0,
+                       fixes_accepted=s.fixes_accepted + 1)
+    return _with(s, t_fix_us=f.t_us, **_x_fields(p, x_new, cov), **_hold_back(p, s, x, x_new),
                    fixes_accepted=s.fixes_accepted + 1, fix_rej_run=0)

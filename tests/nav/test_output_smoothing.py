@@ -15,8 +15,9 @@ FRAME_US = 500_000
 TAU_S = 5.0
 
 
-def _frames_after_a_fix_jump(jump_east_m=2.0, frames=16):
-    """East output at frame times after one fix `jump_east_m` off the converged estimate."""
+def _frames_after_a_fix_jump(jump_east_m=1.0, frames=16):
+    """East output at frame times after one fix `jump_east_m` off the converged estimate (2 sigma of the
+    filter's innovation there: a larger jump is gated as an outlier)."""
     params = ParamSet.default().with_value("NAV_OUT_TAU_S", TAU_S)
     p = make_nav_params(FLOAT, params)
     h = make_health_params(p, params)
