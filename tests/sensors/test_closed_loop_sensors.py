@@ -46,7 +46,8 @@ def test_fixes_withheld_take_the_no_fix_failsafe_only_when_configured():
     at_start = runs[27].firmware_counts["nav_failsafe_frames"]          # not_ready until the first fix
     assert at_start <= 10
     no_fix = runs[31].firmware_counts["nav_failsafe_frames"] - at_start
-    assert 140 <= no_fix <= 165                                 # 2 Hz from ~40 s to 120 s
+    # the last fix delivered was measured at 15 s: fix_lost from 35 s, 2 Hz to 120 s = 170 frames
+    assert 164 <= no_fix <= 172
     truth = {mask: runs[mask].truth.as_dict() for mask in runs}
     assert truth[27]["u_water_m_s"][-1] > 1.2
     assert truth[31]["u_water_m_s"][-1] < 1.0       # coasting down from 1.5 m/s
