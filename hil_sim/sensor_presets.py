@@ -164,4 +164,7 @@ def nav_param_overrides(spec: SensorSpec | None) -> tuple[tuple[str, float], ...
         return ()
     return (("NAV_HDG_SIG_DEG", spec.heading_sigma_deg), ("NAV_ATT_SIG_DEG", spec.attitude_sigma_deg),
             ("NAV_GYR_SIG_DPS", spec.rate_sigma_deg_s), ("NAV_DVL_SIG_MPS", spec.dvl_sigma_m_s),
-            ("NAV_DVW_SIG_MPS", spec.dvl_water_sigma_m_s), ("NAV_DEP_SIG_M", spec.depth_sigma_m))
+            ("NAV_DVW_SIG_MPS", spec.dvl_water_sigma_m_s), ("NAV_DEP_SIG_M", spec.depth_sigma_m),
+            # the priors of the filter's heading bias and DVL scale states (parameter floor 0.01)
+            ("NAV_HB_SIG_DEG", max(spec.heading_bias_deg, 0.01)),
+            ("NAV_SCL_SIG_PCT", max(100.0 * spec.dvl_scale_sigma, 0.01)))

@@ -408,10 +408,12 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     s = _with(s, vel_ready=True, t_dvl_us=d.t_us, u=u, v=v, w=w, pn_vel=pn_u, vn_in=vn, ve_in=ve, vd_in=vd,
               vn_sm=vn_sm, ve_sm=ve_sm, dr_n=dr_n, dr_e=dr_e)
     if d.bottom_valid:
-        bn, be, _ = body_to_ned(ar, s.roll, s.pitch, s.heading, n(d.bt_u_m_s), n(d.bt_v_m_s), n(d.bt_w_m_s))
+        # bottom minus water track of one ping: the vehicle's own motion cancels, the current is left
+        cn, ce, _ = body_to_ned(ar, s.roll, s.pitch, s.heading, n(d.bt_u_m_s) - wu, n(d.bt_v_m_s) - wv,
+                                n(d.bt_w_m_s) - ww)
         s = _with(s, t_bottom_us=d.t_us)
         if s.pos_ready:
-            s = _bottom_update(p, s, (bn - vn) * p.cm_per_m, (be - ve) * p.cm_per_m)
+            s = _bottom_update(p, s, cn * p.cm_per_m, ce * p.cm_per_m)
     if s.pos_ready:
         entry = (s.t_pos_us, _x(s), s.cov, s.vn_in, s.ve_in)
         ring = s.ring + (entry,)
