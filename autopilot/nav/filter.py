@@ -371,11 +371,15 @@ def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     go = clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
     keep = p.one - go
     x = (pn, pe, s.cn_cms, s.ce_cms, s.sc_pct, s.hb_crad)
+    # the part of the move that the measured-minus-filtered water velocity makes reaches the output through
+    # the smoothing, as a correction does (the output moves on the filtered velocity)
+    hn, he = s.dr_n * dt, s.dr_e * dt
+    lag_n, lag_e = s.lag_n_m - hn, s.lag_e_m - he
     return _with(s, t_pos_us=t_us, **_x_fields(p, x, cov),
-                   off_n_m=s.off_n_m * keep + s.lag_n_m * go, off_e_m=s.off_e_m * keep + s.lag_e_m * go,
+                   off_n_m=(s.off_n_m - hn) * keep + lag_n * go, off_e_m=(s.off_e_m - he) * keep + lag_e * go,
                    off_cn_cms=s.off_cn_cms * keep + s.lag_cn_cms * go,
                    off_ce_cms=s.off_ce_cms * keep + s.lag_ce_cms * go,
-                   lag_n_m=s.lag_n_m * keep, lag_e_m=s.lag_e_m * keep, lag_cn_cms=s.lag_cn_cms * keep,
+                   lag_n_m=lag_n * keep, lag_e_m=lag_e * keep, lag_cn_cms=s.lag_cn_cms * keep,
                    lag_ce_cms=s.lag_ce_cms * keep)
 
 
