@@ -325,9 +325,17 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
 
 def body_to_ned(ar: Arith, roll, pitch, heading, u, v, w) -> tuple:
     """(north, east, down) of a body-frame vector (ZYX Euler rotation, polynomial sin/cos)."""
-    sphi, cphi = sin_cos_approx(ar, wrap_pi(ar, roll))
-    sth, cth = sin_cos_approx(ar, wrap_pi(ar, pitch))
-    spsi, cpsi = sin_cos_approx(ar, wrap_pi(ar, heading))
+    return _rotate(_rotation(ar, roll, pitch, heading), u, v, w)
+
+
+def _rotation(ar: Arith, roll, pitch, heading) -> tuple:
+    """The sines and cosines of the Euler angles (one set serves every vector of a DVL ping)."""
+    return (*sin_cos_approx(ar, wrap_pi(ar, roll)), *sin_cos_approx(ar, wrap_pi(ar, pitch)),
+            *sin_cos_approx(ar, wrap_pi(ar, heading)))
+
+
+def _rotate(rot: tuple, u, v, w) -> tuple:
+    sphi, cphi, sth, cth, spsi, cpsi = rot
     side = v * sphi + w * cphi
     fwd = u * cth + side * sth
     stbd = v * cphi - w * sphi
@@ -394,10 +402,11 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
         u, v, w = s.u + pn_u * (wu - s.u), s.v + pn_u * (wv - s.v), s.w + pn_u * (ww - s.w)
     else:
         u, v, w, pn_u = wu, wv, ww, p.one
-    vn_sm, ve_sm, vd = body_to_ned(ar, s.roll, s.pitch, s.heading, u, v, w)
+    rot = _rotation(ar, s.roll, s.pitch, s.heading)
+    vn_sm, ve_sm, vd = _rotate(rot, u, v, w)
     # dead reckoning on the measured water track: its noise is white and integrates to little; the filtered
     # velocities lag (u) or follow a model that misses some of the sway (v), errors that do not average out
-    vn_raw, ve_raw, _ = body_to_ned(ar, s.roll, s.pitch, s.heading, wu, wv, ww)
+    vn_raw, ve_raw, _ = _rotate(rot, wu, wv, ww)
     # ... through a low-pass of its difference from the filtered one: the model's slow errors pass, the
     # noise's frame-to-frame wander (which the heading law would turn into rudder steps) does not
     if s.vel_ready:
@@ -413,8 +422,7 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
               vn_sm=vn_sm, ve_sm=ve_sm, dr_n=dr_n, dr_e=dr_e)
     if d.bottom_valid:
         # bottom minus water track of one ping: the vehicle's own motion cancels, the current is left
-        cn, ce, _ = body_to_ned(ar, s.roll, s.pitch, s.heading, n(d.bt_u_m_s) - wu, n(d.bt_v_m_s) - wv,
-                                n(d.bt_w_m_s) - ww)
+        cn, ce, _ = _rotate(rot, n(d.bt_u_m_s) - wu, n(d.bt_v_m_s) - wv, n(d.bt_w_m_s) - ww)
         s = _with(s, t_bottom_us=d.t_us)
         if s.pos_ready:
             s = _bottom_update(p, s, cn * p.cm_per_m, ce * p.cm_per_m)
