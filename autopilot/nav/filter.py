@@ -1,13 +1,13 @@
 """The navigation filter: sensor samples in, the state guidance and control use out (docs/navigation.md).
 
-A set of small decoupled Kalman filters, each scalar or 2-state, so that every gain is one bounded
-reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
+A set of small decoupled Kalman filters, scalar ones and one 6-state, each measurement a scalar update so
+that every gain is one bounded reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
 
 - attitude (roll, pitch, heading), per axis: x <- x + (filtered rate, trapezoid) * dt, measured by the AHRS
   angle; covariance normalised by the measurement variance (Pn = P / R), growing by NAV_ATT_RW_FR of one raw
   gyro sample's integration plus (NAV_ATT_TURN_FR * rate)^2 * 1 s per s (the model lags a manoeuvre). The
   Euler rates are taken as the body rates (small roll and pitch); the AHRS heading bias is not observable
-  here and stays in the estimate.
+  here and stays in the estimate (the horizontal filter estimates it for the dead reckoning).
 - body rates (p, q, r) and water-relative velocity (u, v, w), per axis, predicted at the AHRS rate by the
   vehicle's linear steering and diving models (NAV_M_*: v, r from v, r and the rudder; w, q from theta, w, q
   and the stern plane; the commands in force are the firmware's last output) plus a white acceleration
@@ -15,23 +15,26 @@ reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
   model coefficients at 0 they are random walks. The model carries the dynamics between samples, so the
   noise can be filtered hard without the lag a random walk would need for it.
 - depth: x <- x + v_down * dt (the DVL velocity rotated to NED), measured by the pressure depth.
-- horizontal position, per axis north and east, state [p (m), c (cm/s)]: c is the velocity over the ground
-  not explained by the water track (the ocean current, plus the slowly varying dead-reckoning error):
-      predict  p <- p + (v_water_ned + c / 100) * dt,   c <- c  (random walk NAV_CUR_RW, and a variance
-               of NAV_DR_ERR_CMS^2 per radian turned: the dead-reckoning error part of c turns with the vehicle)
-      bottom track: z = 100 (v_bottom_ned - v_water_ned) measures c
-      fix (USBL, GPS): z = p at the fix's measurement time (see below)
-  Both axes share one covariance (the same noise on both), and both are gated together.
+- horizontal: one 6-state filter (autopilot/nav/horizontal.py) of position (m), the current over the
+  ground c (cm/s), the DVL scale correction k (%) and the AHRS heading bias b (crad):
+      predict  p <- p + (d + (c + k d + b d_perp) / 100) * dt,  d = the water velocity rotated to NED, as
+               measured (the filtered velocity plus a low-pass, NAV_DR_TAU_S, of measured minus filtered: the
+               models' slow errors do not average out, the DVL noise does); c, k, b random walks
+      bottom track: z = 100 R (v_bottom - v_water) of one ping measures c
+      fix (USBL, GPS): z = p at the fix's measurement time (see below), north then east, one gate for both
+  k and b turn with the vehicle and c does not, so a turn separates them; their priors are the suite's
+  datasheet sigmas (NAV_SCL_SIG_PCT, NAV_HB_SIG_DEG).
 
 Late fixes: every DVL prediction stores (time, state, covariance, velocity input) in a ring of
 NAV_RING_LEN entries. A fix measured at t_fix is compared with the stored state at t_fix (the newest entry
 at or before it, predicted forward to t_fix), and corrects the present state through the cross-covariance
-F(Delta) P(t_fix) H^T (exact for a pure prediction since t_fix). A fix older than the ring is refused
+Phi(Delta) P(t_fix) H^T (exact for a pure prediction since t_fix). A fix older than the ring is refused
 and counted as late.
 
 Smooth output: a correction of the horizontal position or of the current (a fix, bottom track) moves the
 state at once but the position and velocity handed to guidance only over NAV_OUT_TAU_S: the output is
-state + offset, the offset takes minus each correction and returns to zero through two first-order stages
+state + offset, the offset takes minus each correction (and the measured-minus-filtered part of the dead
+reckoning's move) and returns to zero through two first-order stages
 of tau in cascade ((1 + t/tau) exp(-t/tau): no step in the rate guidance sees), advanced per DVL prediction
 and interpolated to the frame's time by nav_output (the output predictor of PX4's EKF2 works alike).
 Guidance steers on the cross-track error (the paper's law on its difference too): a 0.3 m fix jump
