@@ -216,13 +216,11 @@ def initial_nav_state(p: NavParams) -> NavState:
     z = p.ar.zero
     return NavState(att_ready=False, t_att_us=0, roll=z, pitch=z, heading=z, pn_att=p.one, pn_hdg=p.one,
                     p_rate=z, q_rate=z, r_rate=z, pn_rate=p.one, vel_ready=False, t_dvl_us=0, t_bottom_us=0,
-                    u=z, v=z, w=z, pn_vel=p.one, vn_in=z, ve_in=z, vn_sm=z, ve_sm=z, dr_n=z, dr_e=z, vd_in=z, depth_ready=False, t_depth_us=0,
-                    depth=z, pn_depth=p.one, pos_ready=False, t_pos_us=0, t_fix_us=0, pn_m=z, pe_m=z, cn_cms=z,
-                    ce_cms=z, sc_pct=z, hb_crad=z, cov=p.cov_init, p_pp=p.pos_var_max, p_cc=p.cur_var_init,
-                    off_n_m=z, off_e_m=z,
-                    off_cn_cms=z, off_ce_cms=z, lag_n_m=z, lag_e_m=z, lag_cn_cms=z, lag_ce_cms=z,
-                    rudder_rad=z, stern_rad=z,
-                    ring=())
+                    u=z, v=z, w=z, pn_vel=p.one, vn_in=z, ve_in=z, vn_sm=z, ve_sm=z, dr_n=z, dr_e=z, vd_in=z,
+                    depth_ready=False, t_depth_us=0, depth=z, pn_depth=p.one, pos_ready=False, t_pos_us=0,
+                    t_fix_us=0, pn_m=z, pe_m=z, cn_cms=z, ce_cms=z, sc_pct=z, hb_crad=z, cov=p.cov_init,
+                    p_pp=p.pos_var_max, p_cc=p.cur_var_init, off_n_m=z, off_e_m=z, off_cn_cms=z, off_ce_cms=z,
+                    lag_n_m=z, lag_e_m=z, lag_cn_cms=z, lag_ce_cms=z, rudder_rad=z, stern_rad=z, ring=())
 
 
 _STATE_FIELDS = frozenset(f.name for f in fields(NavState))

@@ -115,7 +115,8 @@ def _l_run(scale, bias_deg, current=(0.2, -0.3), speed=1.5, leg_s=150.0, fix_sig
         if t_us % 100_000 == 0:
             out.append(DepthSample(t_us, 10.0))
         if t_us % 5_000_000 == 0:
-            pending.append((t_us + (0 if t_us == 0 else 1_000_000), FixSample(t_us, north, east, fix_sigma_m, FIX_USBL)))
+            fix = FixSample(t_us, north, east, fix_sigma_m, FIX_USBL)
+            pending.append((t_us + (0 if t_us == 0 else 1_000_000), fix))
         while pending and pending[0][0] <= t_us:
             out.append(pending.pop(0)[1])
         north += (speed * math.cos(psi) + current[0]) * 0.01
