@@ -46,10 +46,24 @@ def trunc_shift(value: int, bits: int) -> int:
     return -((-value) >> bits)
 
 
-class Q16_16:
-    """An immutable Q16.16 value: `raw` (int32 as a Python int) and the sticky saturation flag `sat`."""
+class _Q16Cell:
+    """The two fields of a Q16_16, writable: a result is filled in here, then becomes a Q16_16 (same layout).
+
+    Why: a frozen instance can only be filled through its slot descriptors' __set__, a C call each, about as
+    dear as the arithmetic; a plain attribute store into a cell is a few ns, and re-typing it one step.
+    """
 
     __slots__ = ("raw", "sat")
+
+
+class Q16_16(_Q16Cell):
+    """An immutable Q16.16 value: `raw` (int32 as a Python int) and the sticky saturation flag `sat`.
+
+    The operators inline the C model of the module docstring (64-bit result, truncation toward zero,
+    saturation to int32, the flags OR-ed): one Python call per operation, no helper calls, no tuples.
+    """
+
+    __slots__ = ()
     FORMAT = "Q16.16"
     RESOLUTION = 1.0 / ONE_RAW
     MAX_VALUE = RAW_MAX / ONE_RAW
@@ -87,36 +101,81 @@ class Q16_16:
         """Integer part truncated toward zero (a C cast `(int32_t)(raw / 65536)`)."""
         return trunc_shift(self.raw, FRAC_BITS)
 
-    # ---- arithmetic --------------------------------------------------------------------------
+    # ---- arithmetic: each is sat32(exact result), flags OR-ed, written out (the hot path) ---------
     def __add__(self, other):
         if type(other) is not Q16_16:
             return _refuse("+", other)
-        raw, sat = saturate_int32(self.raw + other.raw)
-        return _make(raw, sat or self.sat or other.sat)
+        r = self.raw + other.raw
+        q = _Q16Cell()
+        if RAW_MIN <= r <= RAW_MAX:
+            q.raw = r
+            q.sat = self.sat or other.sat
+        else:
+            q.raw = RAW_MAX if r > 0 else RAW_MIN
+            q.sat = True
+        q.__class__ = Q16_16
+        return q
 
     def __sub__(self, other):
         if type(other) is not Q16_16:
             return _refuse("-", other)
-        raw, sat = saturate_int32(self.raw - other.raw)
-        return _make(raw, sat or self.sat or other.sat)
+        r = self.raw - other.raw
+        q = _Q16Cell()
+        if RAW_MIN <= r <= RAW_MAX:
+            q.raw = r
+            q.sat = self.sat or other.sat
+        else:
+            q.raw = RAW_MAX if r > 0 else RAW_MIN
+            q.sat = True
+        q.__class__ = Q16_16
+        return q
 
     def __mul__(self, other):
         kind = type(other)
         if kind is Q16_16:
-            raw, sat = saturate_int32(trunc_shift(self.raw * other.raw, FRAC_BITS))
+            r = self.raw * other.raw
+            r = r >> 16 if r >= 0 else -(-r >> 16)  # C division by 2**16: toward zero
         elif kind is Q2_30:
-            raw, sat = saturate_int32(trunc_shift(self.raw * other.raw, UNIT_FRAC_BITS))
+            r = self.raw * other.raw
+            r = r >> 30 if r >= 0 else -(-r >> 30)
         else:
             return _refuse("*", other)
-        return _make(raw, sat or self.sat or other.sat)
+        q = _Q16Cell()
+        if RAW_MIN <= r <= RAW_MAX:
+            q.raw = r
+            q.sat = self.sat or other.sat
+        else:
+            q.raw = RAW_MAX if r > 0 else RAW_MIN
+            q.sat = True
+        q.__class__ = Q16_16
+        return q
 
     def __neg__(self):
-        raw, sat = saturate_int32(-self.raw)
-        return _make(raw, sat or self.sat)
+        r = -self.raw
+        q = _Q16Cell()
+        if r <= RAW_MAX:
+            q.raw = r
+            q.sat = self.sat
+        else:  # -RAW_MIN
+            q.raw = RAW_MAX
+            q.sat = True
+        q.__class__ = Q16_16
+        return q
 
     def __abs__(self):
-        raw, sat = saturate_int32(abs(self.raw))
-        return _make(raw, sat or self.sat)
+        r = self.raw
+        if r >= 0:
+            return self  # immutable: the same value and flag
+        r = -r
+        q = _Q16Cell()
+        if r <= RAW_MAX:
+            q.raw = r
+            q.sat = self.sat
+        else:  # -RAW_MIN
+            q.raw = RAW_MAX
+            q.sat = True
+        q.__class__ = Q16_16
+        return q
 
     def __pos__(self):
         return self
@@ -133,22 +192,25 @@ class Q16_16:
     __rtruediv__ = __floordiv__ = __rfloordiv__ = __mod__ = __pow__ = __rpow__ = __truediv__
 
     # ---- comparisons (raw order; the flag does not take part) --------------------------------
-    def _other_raw(self, other) -> int:
-        if type(other) is not Q16_16:
-            _refuse("compare", other)
-        return other.raw
-
     def __lt__(self, other):
-        return self.raw < self._other_raw(other)
+        if type(other) is not Q16_16:
+            return _refuse("compare", other)
+        return self.raw < other.raw
 
     def __le__(self, other):
-        return self.raw <= self._other_raw(other)
+        if type(other) is not Q16_16:
+            return _refuse("compare", other)
+        return self.raw <= other.raw
 
     def __gt__(self, other):
-        return self.raw > self._other_raw(other)
+        if type(other) is not Q16_16:
+            return _refuse("compare", other)
+        return self.raw > other.raw
 
     def __ge__(self, other):
-        return self.raw >= self._other_raw(other)
+        if type(other) is not Q16_16:
+            return _refuse("compare", other)
+        return self.raw >= other.raw
 
     def __eq__(self, other):
         if type(other) is not Q16_16:
@@ -232,16 +294,16 @@ class Q2_30:
         return f"Q2_30({self.to_float()!r}, raw={self.raw})"
 
 
-_set_raw = Q16_16.__dict__["raw"].__set__
-_set_sat = Q16_16.__dict__["sat"].__set__
-_new = object.__new__
+_set_raw = _Q16Cell.__dict__["raw"].__set__
+_set_sat = _Q16Cell.__dict__["sat"].__set__
 
 
 def _make(raw: int, sat: bool) -> Q16_16:
     """Construct without re-checking: raw is already saturated to int32."""
-    q = _new(Q16_16)
-    _set_raw(q, raw)
-    _set_sat(q, sat)
+    q = _Q16Cell()
+    q.raw = raw
+    q.sat = sat
+    q.__class__ = Q16_16
     return q
 
 
