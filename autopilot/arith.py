@@ -73,6 +73,13 @@ class Arith:
     cos_coeffs: tuple
     asin_coeffs: tuple
     asin_arg_max: Any
+    # derived at configuration so that no helper negates a constant or slices a tuple per call:
+    neg_one: Any
+    neg_pi: Any
+    neg_half_pi: Any
+    sin_horner: tuple   # (highest coefficient, the others highest first), as _horner walks them
+    cos_horner: tuple
+    asin_horner: tuple
 
     def vec(self, values) -> tuple:
         """A tuple of numbers of this arithmetic (config time only)."""
@@ -97,8 +104,16 @@ def _float_trunc(x: float) -> int:
     return int(x)
 
 
+def _horner_order(coeffs: tuple) -> tuple:
+    return coeffs[-1], coeffs[-2::-1]
+
+
 def _make_arith(name: str, num, unit, to_float, is_saturated, trunc_int) -> Arith:
     pi = num(math.pi)
+    half_pi = num(math.pi / 2.0)
+    sin_coeffs = tuple(num(c) for c in SIN_COEFFS)
+    cos_coeffs = tuple(num(c) for c in COS_COEFFS)
+    asin_coeffs = tuple(num(c) for c in ASIN_COEFFS)
     return Arith(
         name=name,
         num=num,
@@ -113,12 +128,18 @@ def _make_arith(name: str, num, unit, to_float, is_saturated, trunc_int) -> Arit
         tanh_inv_step=num(1.0 / TANH_KNOT_STEP),
         tanh_range=num(TANH_RANGE),
         tanh_pieces=_hermite_pieces(num),
-        half_pi=num(math.pi / 2.0),
+        half_pi=half_pi,
         two_over_pi=num(2.0 / math.pi),
-        sin_coeffs=tuple(num(c) for c in SIN_COEFFS),
-        cos_coeffs=tuple(num(c) for c in COS_COEFFS),
-        asin_coeffs=tuple(num(c) for c in ASIN_COEFFS),
+        sin_coeffs=sin_coeffs,
+        cos_coeffs=cos_coeffs,
+        asin_coeffs=asin_coeffs,
         asin_arg_max=num(ASIN_ARG_MAX),
+        neg_one=-num(1.0),
+        neg_pi=-pi,
+        neg_half_pi=-half_pi,
+        sin_horner=_horner_order(sin_coeffs),
+        cos_horner=_horner_order(cos_coeffs),
+        asin_horner=_horner_order(asin_coeffs),
     )
 
 
@@ -161,7 +182,7 @@ def sign(ar: Arith, x):
     if x > ar.zero:
         return ar.one
     if x < ar.zero:
-        return -ar.one
+        return ar.neg_one
     return ar.zero
 
 
@@ -169,7 +190,7 @@ def wrap_pi(ar: Arith, x):
     """x wrapped to (-pi, pi] by one compare-and-add; exact for x in (-3 pi, 3 pi]."""
     if x > ar.pi:
         return x - ar.two_pi
-    if x <= -ar.pi:
+    if x <= ar.neg_pi:
         return x + ar.two_pi
     return x
 
@@ -187,9 +208,10 @@ def tanh_approx(ar: Arith, x):
     return -y if x < ar.zero else y
 
 
-def _horner(coeffs: tuple, x2):
-    acc = coeffs[-1]
-    for c in coeffs[-2::-1]:
+def _horner(horner: tuple, x2):
+    """c0 + x2 * (c1 + x2 * (... + x2 * cn)) of horner = (cn, (cn-1, ..., c0))."""
+    acc, rest = horner
+    for c in rest:
         acc = c + x2 * acc
     return acc
 
@@ -200,20 +222,20 @@ def sin_cos_approx(ar: Arith, x):
     if x > ar.half_pi:
         x = ar.pi - x
         cos_sign_negative = True
-    elif x < -ar.half_pi:
-        x = -ar.pi - x
+    elif x < ar.neg_half_pi:
+        x = ar.neg_pi - x
         cos_sign_negative = True
     y = x * ar.two_over_pi
     y2 = y * y
-    s = y * _horner(ar.sin_coeffs, y2)
-    c = _horner(ar.cos_coeffs, y2)
+    s = y * _horner(ar.sin_horner, y2)
+    c = _horner(ar.cos_horner, y2)
     return s, (-c if cos_sign_negative else c)
 
 
 def asin_approx(ar: Arith, x):
     """asin(x) by its series, x clamped to +-ASIN_ARG_MAX first; returns (angle, clamped)."""
     x, clamped = clamp_sym(x, ar.asin_arg_max)
-    return x * _horner(ar.asin_coeffs, x * x), clamped
+    return x * _horner(ar.asin_horner, x * x), clamped
 
 
 def only_shrink(old, candidate, saturated: bool):

@@ -166,3 +166,40 @@ def test_a_recorded_frame_and_navigation_replay_is_raw_for_raw_the_reference(rec
     assert len(set(fast)) == REPLAY_FRAMES  # every frame moved the state
     for k, (f, s) in enumerate(zip(fast, slow)):
         assert f == s, f"frame {k} differs"
+
+
+# ---- the generic helpers: the same operations as their plain forms (no constant negated per call) ------
+
+def plain_horner(coeffs, x2):
+    acc = coeffs[-1]
+    for c in coeffs[-2::-1]:
+        acc = c + x2 * acc
+    return acc
+
+
+def plain_sin_cos(ar, x):
+    """sin_cos_approx as first written: -pi, -pi/2 negated per call, the coefficients sliced per call."""
+    neg = False
+    if x > ar.half_pi:
+        x, neg = ar.pi - x, True
+    elif x < -ar.half_pi:
+        x, neg = -ar.pi - x, True
+    y = x * ar.two_over_pi
+    y2 = y * y
+    c = plain_horner(ar.cos_coeffs, y2)
+    return y * plain_horner(ar.sin_coeffs, y2), (-c if neg else c)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(-205887, 205887), st.sampled_from(["float", "fixed"]))
+def test_sin_cos_asin_wrap_and_sign_give_their_plain_forms(raw, name):
+    ar = arith_mod.get_arith(name)
+    x = ar.num(raw / fp.ONE_RAW)  # (-pi, pi]
+    assert repr(arith_mod.sin_cos_approx(ar, x)) == repr(plain_sin_cos(ar, x))
+    small = arith_mod.clamp_sym(x, ar.asin_arg_max)[0]
+    assert repr(arith_mod.asin_approx(ar, x)[0]) == repr(small * plain_horner(ar.asin_coeffs, small * small))
+    big = x + x + x
+    plain_wrap = big - ar.two_pi if big > ar.pi else big + ar.two_pi if big <= -ar.pi else big
+    assert repr(arith_mod.wrap_pi(ar, big)) == repr(plain_wrap)
+    plain_sign = ar.one if x > ar.zero else -ar.one if x < ar.zero else ar.zero
+    assert repr(arith_mod.sign(ar, x)) == repr(plain_sign)
