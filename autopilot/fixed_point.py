@@ -84,14 +84,26 @@ class Q16_16(_Q16Cell):
     def from_float(cls, x: float) -> Q16_16:
         """Nearest Q16.16 to x (ties away from zero), saturated to the int32 range; NaN is refused."""
         x = float(x)
-        if math.isnan(x):
+        if x != x:
             raise ValueError("cannot convert NaN to Q16_16")
-        if math.isinf(x):
-            return _make(RAW_MAX if x > 0 else RAW_MIN, True)
         scaled = x * ONE_RAW
-        rounded = math.floor(abs(scaled) + 0.5)
-        raw, sat = saturate_int32(int(rounded) if scaled >= 0 else -int(rounded))
-        return _make(raw, sat)
+        m = abs(scaled) + 0.5  # round half away from zero: raw = +-floor(m); inf stays inf
+        q = _Q16Cell()
+        if scaled >= 0:
+            if m < 2147483648.0:  # floor(m) <= RAW_MAX
+                q.raw = int(m)
+                q.sat = False
+            else:
+                q.raw = RAW_MAX
+                q.sat = True
+        elif m < 2147483649.0:  # -floor(m) >= RAW_MIN
+            q.raw = -int(m)
+            q.sat = False
+        else:
+            q.raw = RAW_MIN
+            q.sat = True
+        q.__class__ = Q16_16
+        return q
 
     def to_float(self) -> float:
         """The exact value as a float (a 32-bit raw always fits a double exactly)."""
@@ -134,10 +146,10 @@ class Q16_16(_Q16Cell):
         kind = type(other)
         if kind is Q16_16:
             r = self.raw * other.raw
-            r = r >> 16 if r >= 0 else -(-r >> 16)  # C division by 2**16: toward zero
+            r = r >> 16 if r >= 0 else (r + 0xFFFF) >> 16  # C division by 2**16: toward zero
         elif kind is Q2_30:
             r = self.raw * other.raw
-            r = r >> 30 if r >= 0 else -(-r >> 30)
+            r = r >> 30 if r >= 0 else (r + 0x3FFFFFFF) >> 30
         else:
             return _refuse("*", other)
         q = _Q16Cell()

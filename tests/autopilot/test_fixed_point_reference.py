@@ -93,6 +93,15 @@ def test_conversion_from_float_gives_the_reference(x):
     assert same(fp.Q2_30.from_float(x), ref.Q2_30.from_float(x))
 
 
+@settings(max_examples=500, deadline=None)
+@given(st.one_of(st.floats(allow_nan=False), st.floats(-40000.0, 40000.0),
+                 st.integers(-(1 << 32), 1 << 32).map(lambda n: n / 2.0 ** 17),
+                 st.sampled_from([32767.99999237060546875, 32767.999992370605, -32768.0, -32768.00000762939453125,
+                                  -32768.0000076293945, 32767.999984741211, 5e-324, -5e-324])))
+def test_every_float_converts_like_the_reference(x):
+    assert same(fp.Q16_16.from_float(x), ref.Q16_16.from_float(x))
+
+
 @pytest.mark.parametrize("other", [1, 1.0, True, None, "1", fp.Q2_30(5)])
 @pytest.mark.parametrize("op", BINARY + [operator.truediv, operator.floordiv, operator.mod, operator.pow])
 def test_refusals_are_the_reference_refusals(op, other):
