@@ -269,6 +269,10 @@ def measure(args: argparse.Namespace) -> dict:
             "frame_compute_nav_float_p99_us_limit": FRAME_COMPUTE_BAR_US,
             "frame_compute_nav_float_p99_ok": None if "p99" not in with_nav.get("float", {})
             else with_nav["float"]["p99"] <= FRAME_COMPUTE_BAR_US,
+            # issue 11: the filter in Q16.16 too (the emulation's speed, docs/fixed-point.md)
+            "frame_compute_nav_fixed_p99_us_limit": FRAME_COMPUTE_BAR_US,
+            "frame_compute_nav_fixed_p99_ok": None if "p99" not in with_nav.get("fixed", {})
+            else with_nav["fixed"]["p99"] <= FRAME_COMPUTE_BAR_US,
         },
     }
 
@@ -341,9 +345,10 @@ def _print_text(r: dict) -> None:
           f" zero overruns: {'met' if b['zero_overruns'] else 'NOT met'};"
           f" frame compute (float) max <= {b['frame_compute_float_max_us_limit']:g} µs (both ways): "
           f"{'unavailable' if compute_ok is None else 'met' if compute_ok else 'NOT met'}")
-    nav_ok = b["frame_compute_nav_float_p99_ok"]
-    print(f"        frame + navigation (float) p99 <= {b['frame_compute_nav_float_p99_us_limit']:g} µs: "
-          f"{'unavailable' if nav_ok is None else 'met' if nav_ok else 'NOT met'}")
+    for arith in ("float", "fixed"):
+        nav_ok = b[f"frame_compute_nav_{arith}_p99_ok"]
+        print(f"        frame + navigation ({arith}) p99 <= {b[f'frame_compute_nav_{arith}_p99_us_limit']:g} µs: "
+              f"{'unavailable' if nav_ok is None else 'met' if nav_ok else 'NOT met'}")
 
 
 def run(args: argparse.Namespace) -> int:

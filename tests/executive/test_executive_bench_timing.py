@@ -42,7 +42,9 @@ def test_the_json_output_has_every_figure_the_bench_promises():
         nav = result["frame_compute_with_nav_us"][arith]
         assert nav["frames"] == 20 and nav["laws_ran"] == 20 and 0 < nav["p50"] <= nav["p99"] <= nav["max"]
         assert 0 < nav["navigation_only"]["p50"] <= nav["p50"]
-    assert result["bars"]["frame_compute_nav_float_p99_ok"] in (True, False)
+    for arith in ("float", "fixed"):
+        assert result["bars"][f"frame_compute_nav_{arith}_p99_ok"] == \
+            (result["frame_compute_with_nav_us"][arith]["p99"] <= 1000.0)
 
 
 @pytest.mark.slow
@@ -52,7 +54,7 @@ def test_the_text_output_names_each_figure():
     assert done.returncode == 0, done.stderr
     for words in ("release jitter", "overruns", "skips", "frame compute (float)",
                   "frame compute (fixed)", "frame + navigation (float)", "frame + navigation (fixed)",
-                  "cyclictest", "bars:"):
+                  "cyclictest", "bars:", "frame + navigation (fixed) p99 <= 1000"):
         assert words in done.stdout
 
 
