@@ -54,6 +54,8 @@ class _Q16Cell:
     """
 
     __slots__ = ("raw", "sat")
+    raw: int
+    sat: bool
 
 
 class Q16_16(_Q16Cell):
@@ -103,7 +105,7 @@ class Q16_16(_Q16Cell):
             q.raw = RAW_MIN
             q.sat = True
         q.__class__ = Q16_16
-        return q
+        return q  # type: ignore[return-value]  # re-typed on the line above
 
     def to_float(self) -> float:
         """The exact value as a float (a 32-bit raw always fits a double exactly)."""
@@ -252,6 +254,8 @@ class Q2_30:
     """
 
     __slots__ = ("raw", "sat")
+    raw: int
+    sat: bool
     FORMAT = "Q2.30"
     RESOLUTION = 1.0 / UNIT_ONE_RAW
 
@@ -316,7 +320,7 @@ def _make(raw: int, sat: bool) -> Q16_16:
     q.raw = raw
     q.sat = sat
     q.__class__ = Q16_16
-    return q
+    return q  # type: ignore[return-value]  # re-typed on the line above
 
 
 def _refuse(op: str, other):

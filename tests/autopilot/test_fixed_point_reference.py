@@ -1,6 +1,7 @@
 """The fast Q16.16 model gives what the plain one (q16_reference.py, the code before the fast paths) gives:
 the same raw integers, the same sticky flags and the same refusals, operation by operation and over a
 recorded frame + navigation replay (the raw outputs of every frame, compared in full)."""
+import math
 import operator
 import sys
 
@@ -58,7 +59,7 @@ def test_every_binary_operation_gives_the_reference_raw_and_flag(a, sa, b, sb):
     fa, ra = pair(a, sa)
     fb, rb = pair(b, sb)
     for op in BINARY:
-        assert_same_outcome(lambda: op(fa, fb), lambda: op(ra, rb))
+        assert_same_outcome(lambda op=op: op(fa, fb), lambda op=op: op(ra, rb))
 
 
 @settings(max_examples=200, deadline=None)
@@ -99,7 +100,15 @@ def test_conversion_from_float_gives_the_reference(x):
                  st.sampled_from([32767.99999237060546875, 32767.999992370605, -32768.0, -32768.00000762939453125,
                                   -32768.0000076293945, 32767.999984741211, 5e-324, -5e-324])))
 def test_every_float_converts_like_the_reference(x):
-    assert same(fp.Q16_16.from_float(x), ref.Q16_16.from_float(x))
+    fast = fp.Q16_16.from_float(x)
+    if math.isfinite(x) and abs(x) * fp.ONE_RAW == math.inf:
+        # the one difference: above 2.7e303 the reference's x * 65536 overflowed and it raised OverflowError;
+        # the fast one saturates and flags, as both docstrings say
+        assert (fast.raw, fast.sat) == ((fp.RAW_MAX if x > 0 else fp.RAW_MIN), True)
+        with pytest.raises(OverflowError):
+            ref.Q16_16.from_float(x)
+    else:
+        assert same(fast, ref.Q16_16.from_float(x))
 
 
 @pytest.mark.parametrize("other", [1, 1.0, True, None, "1", fp.Q2_30(5)])
