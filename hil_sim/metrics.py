@@ -105,8 +105,12 @@ def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, c
         d1 = rel_seg @ leg.right
         d2 = rel_seg @ leg.up
         miss = float(np.sqrt(np.min(np.sum((pos[seg] - leg.target) ** 2, axis=1))))
+        by = None
+        if reached:
+            by = "sphere" if bool(inside[end_idx - start_idx]) else "plane"
         if flown_to:
             reached = miss <= radius
+            by = "flown to" if reached else None
             if not reached:
                 end_idx = start_idx + len(along) - 1
         settled = t[seg] >= t[start_idx] + SETTLE_AFTER_S
@@ -135,7 +139,8 @@ def score_tracking(truth: dict, waypoints_ned, names, capture_radius_m: float, c
             "mean_pitch_correction_deg": mean(pitch_corr[settled]),
         })
         waypoint_rows.append({"name": leg.name[-1], "reached": bool(reached),
-                              "t_s": float(t[end_idx]) if reached else None, "miss_distance_m": miss})
+                              "t_s": float(t[end_idx]) if reached else None, "miss_distance_m": miss,
+                              "captured_by": by if reached else None})
         if not reached:
             break
         start_idx = end_idx

@@ -140,12 +140,14 @@ def summary_table(metrics: dict) -> str:
         f"scenario {metrics['scenario']}  link {metrics['link']}  arith {metrics['arith']}  gains {metrics['gains']}",
         f"sim {metrics['sim_time_s']:.1f} s in {metrics['wall_time_s']:.2f} s wall "
         f"({metrics['realtime_factor']}x real time); all waypoints reached: {metrics['all_reached']}",
-        "waypoint  reached   t_s     miss_m",
+        "waypoint  reached   t_s     closest_m  by  (closest approach on the leg; a pass-by waypoint is taken at "
+        "its wheel-over plane)",
     ]
     for w in metrics["waypoints"]:
         if w.get("role") == "start":
             continue
-        lines.append(f"  {w['name']:<7} {str(w['reached']):<8} {_f(w['t_s'], '{:7.1f}')}  {_f(w['miss_distance_m'])}")
+        lines.append(f"  {w['name']:<7} {str(w['reached']):<8} {_f(w['t_s'], '{:7.1f}')}  "
+                     f"{_f(w['miss_distance_m']):>9}  {w.get('captured_by') or '-'}")
     lines.append("leg  xtrack_rms  settled_x  vtrack_rms  settled_v  crab_deg  pitch_corr_deg")
     for leg in metrics["legs"]:
         lines.append(f"  {leg['name']:<4} {_f(leg['xtrack_rms_m']):>9} {_f(leg['settled_xtrack_rms_m']):>10} "

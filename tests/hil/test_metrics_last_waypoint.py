@@ -46,3 +46,16 @@ def test_a_run_that_ends_just_short_of_the_last_plane_is_scored_on_its_closest_a
     last = score_tracking(truth, WAYPOINTS_NED, ["A", "B", "C"], capture_radius_m=50.0, radii_m=[20.0, 10.0],
                           plane_offsets_m=[10.0, 0.0])["waypoints"][-1]
     assert last["reached"] and abs(last["miss_distance_m"] - math.hypot(1.0, 0.5)) < 1e-9
+
+
+def test_each_waypoint_says_how_it_was_taken():
+    sphere_first = _score(0.5)["waypoints"]
+    assert [w.get("captured_by") for w in sphere_first[1:]] == ["sphere", "flown to"]
+    plane_first = score_tracking(_truth(0.5), WAYPOINTS_NED, ["A", "B", "C"], capture_radius_m=50.0,
+                                 radii_m=[5.0, 10.0], plane_offsets_m=[10.0, 0.0])["waypoints"]
+    assert [w.get("captured_by") for w in plane_first[1:]] == ["plane", "flown to"]
+    assert abs(plane_first[1]["miss_distance_m"] - 10.0) < 1e-9        # the closest approach before its plane
+
+
+def test_a_missed_waypoint_has_no_capture_mode():
+    assert _score(12.0)["waypoints"][-1]["captured_by"] is None
