@@ -174,7 +174,6 @@ def fast_trace(recorded):
     return replay_trace(*recorded)
 
 
-@pytest.mark.slow
 def test_a_recorded_frame_and_navigation_replay_is_raw_for_raw_the_reference(recorded, fast_trace,
                                                                            reference_model):
     fast, fast_fw = fast_trace
