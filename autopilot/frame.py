@@ -35,7 +35,8 @@ from autopilot.guidance import (MODE_LOS, MODE_NAMES, GuidanceParams, GuidanceSt
                                 initial_guidance_state, make_guidance_params)
 from autopilot.loiter import loiter_step, make_mission_loiters
 from autopilot.keyhole import keyhole_step
-from autopilot.los_guidance import (LOS_RATE, LosParams, LosState, initial_los_state, los_step, make_los_params,
+from autopilot.los_guidance import (LOS_RATE, ApproachParams, LosParams, LosState, approach_speed,
+                                    initial_los_state, los_step, make_approach_params, make_los_params,
                                     make_rate_params)
 from autopilot.mission import Mission
 from autopilot.mission_checks import mission_findings, refusals
@@ -85,6 +86,7 @@ class FrameConfig:
     # guidance for any mission (build_guidance_extras): heading law, per-leg speed, turns, end action
     los: LosParams | None = None
     leg_u_m_s: tuple = ()
+    approach: ApproachParams | None = None   # GUID_APP_SPD: faster while far off the track (closing-rate law)
     leg_inv_u_s_m: tuple = ()
     turn_plans: tuple = ()
     loiter_frames: tuple = ()     # per waypoint: frames to circle after capturing it
@@ -206,10 +208,11 @@ def mission_turn_plans(mission: Mission, params: ParamSet) -> tuple:
 def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float, loiter_lead_s: float = 0.0) -> dict:
     """Config time: the heading law (GUID_LAW), per-leg speeds clamped to SPD_MAX_M_S, the turn plan of every
     leg (pass-by wheel-over and acceptance radii), loiter times in frames and the end-of-mission action."""
-    los = None
+    los = approach = None
     if p["GUID_LAW"] == LOS_RATE:
         los = make_rate_params(ar, p["GUID_CR_T_S"], p["GUID_CR_LIM_DEG"], p["GUID_CR_VMIN"], dt_s,
                                bool(p["GUID_CUR_FF"]))
+        approach = make_approach_params(ar, min(p["GUID_APP_SPD"], p["SPD_MAX_M_S"]), p["GUID_APP_D_M"])
     elif p["GUID_LAW"] != GUID_LAW_PAPER:
         los = make_los_params(ar, p["GUID_LAW"], p["GUID_LOS_LA_M"], p["GUID_LOS_CHI_DEG"], p["GUID_LOS_KI"],
                               p["GUID_LOS_IMAX"], dt_s, bool(p["GUID_CUR_FF"]))
@@ -227,7 +230,7 @@ def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float,
     inv = tuple(1.0 / u if u >= 0.2 else 0.0 for u in speeds)
     loiter_laws, loiter_centres = make_mission_loiters(ar, mission, p, loiter_lead_s)
     return dict(loiter_laws=loiter_laws, loiter_centres=loiter_centres,
-                los=los, leg_u_m_s=ar.vec(speeds), leg_inv_u_s_m=ar.vec(inv), turn_plans=plans,
+                los=los, approach=approach, leg_u_m_s=ar.vec(speeds), leg_inv_u_s_m=ar.vec(inv), turn_plans=plans,
                 loiter_frames=tuple(int(math.ceil(t / dt_s)) for t in loiter), end_action=p["MIS_END_ACT"],
                 loiter_turn_rad=ar.num(math.radians(p["GUID_H_LIM_DEG"])),
                 rise_theta_rad=ar.num(math.radians(p["GUID_V_LIM_DEG"])), speed_findings=findings,
@@ -367,6 +370,8 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
                                  c_n, c_e, u_com, inv_u)
     elif seq.mission_complete and cfg.end_action == MIS_END_SURFACE:
         theta_com, u_com, stop = cfg.rise_theta_rad, ar.zero, True
+    elif cfg.approach is not None and seq.turn_phase == 0 and not seq.mission_complete:
+        u_com = approach_speed(cfg.approach, err.d1_m, u_com)
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,
                           psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab, los_state, u_com, stop)
 

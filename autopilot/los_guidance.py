@@ -204,3 +204,36 @@ def _rate_step(p: LosParams, s: LosState, d1_m, c_along, c_right, u_m_s, inv_u_s
     else:
         saturated = False
     return corr - crab, s, LosInfo(chi_rad=corr, crab_rad=crab, integ=s.integ, saturated=saturated)
+
+
+@dataclass(frozen=True)
+class ApproachParams:
+    """The approach speed (GUID_APP_SPD_M_S, GUID_APP_D_M), in the numbers of `ar`."""
+
+    ar: Arith
+    u_app_m_s: Any      # speed through the water far from the track
+    inv_half_d_per_m: Any   # 2 / D: the command is the leg's speed at |d1| <= D/2 and u_app at |d1| >= D
+
+
+def make_approach_params(ar: Arith, u_app_m_s: float, d_full_m: float) -> ApproachParams | None:
+    """Config time: None (off) when u_app_m_s is 0."""
+    if u_app_m_s <= 0.0:
+        return None
+    if not (d_full_m > 0.0 and math.isfinite(u_app_m_s)):
+        raise ValueError("approach speed: d_full_m > 0 and a finite speed required")
+    return ApproachParams(ar=ar, u_app_m_s=ar.num(u_app_m_s), inv_half_d_per_m=ar.num(2.0 / d_full_m))
+
+
+def approach_speed(p: ApproachParams, d1_m, u_leg_m_s):
+    """The speed command while closing the track: the leg's speed within D/2 of it, the approach speed from D
+    on, linear between; never below the leg's speed (m, m/s)."""
+    ar = p.ar
+    gap = p.u_app_m_s - u_leg_m_s
+    if gap <= ar.zero:
+        return u_leg_m_s
+    x = abs(d1_m) * p.inv_half_d_per_m - ar.one
+    if x <= ar.zero:
+        return u_leg_m_s
+    if x >= ar.one:
+        return p.u_app_m_s
+    return u_leg_m_s + gap * x

@@ -153,6 +153,9 @@ PARAM_TABLE: tuple = (
     ParamDef("WP_KH_OUT_DEG", "deg", 0.0, 90.0, 20.0, "keyhole: heading short of the next course at hand-over"),
     ParamDef("WP_KH_LEAD_M", "m", 0.0, 100.0, 15.0, "keyhole: turn-away begins this far before the waypoint"),
     ParamDef("WP_WO_SHIFT_R", "-", 0.0, 100.0, 1.0, "largest current shift of a wheel-over point, in WP_TURN_R_M"),
+    # approach speed with the closing-rate law (docs/guidance.md, "Approach speed")
+    ParamDef("GUID_APP_SPD", "m/s", 0.0, 5.0, 1.8, "speed far off the track (<= SPD_MAX_M_S; 0 off)"),
+    ParamDef("GUID_APP_D_M", "m", 1.0, 500.0, 10.0, "approach speed from this cross-track error (half: none)"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs
