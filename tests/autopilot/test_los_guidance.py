@@ -5,8 +5,8 @@ import math
 import pytest
 
 from autopilot.arith import get_arith
-from autopilot.los_guidance import (LOS_ALOS, LOS_ILOS, atan_unit, initial_los_state, los_step, make_los_params,
-                                    make_rate_params)
+from autopilot.los_guidance import (LOS_ALOS, LOS_ILOS, approach_speed, atan_unit, initial_los_state, los_step,
+                                    make_approach_params, make_los_params, make_rate_params)
 
 
 def params(arith="float", variant=LOS_ILOS, lookahead=20.0, chi_deg=45.0, ki=0.0, imax=20.0, crab=True):
@@ -202,3 +202,31 @@ def test_fixed_point_rate_law_follows_the_float_law(lim_deg, v_min, d1, c_along,
     cf, _, _ = step(rate("float", lim_deg=lim_deg, v_min=v_min), d1, c_along, c_right)
     cq, _, _ = step(rate("fixed", lim_deg=lim_deg, v_min=v_min), d1, c_along, c_right)
     assert cq == pytest.approx(cf, abs=1e-3)
+
+
+def approach(arith="float", u_app=1.8, d_full=10.0):
+    return make_approach_params(get_arith(arith), u_app, d_full)
+
+
+@pytest.mark.parametrize("d1, u_leg, expected", [
+    (0.0, 1.5, 1.5), (5.0, 1.5, 1.5), (-5.0, 1.5, 1.5),       # within D/2: the leg's speed
+    (7.5, 1.5, 1.65), (-7.5, 1.5, 1.65),                       # halfway between D/2 and D
+    (10.0, 1.5, 1.8), (-40.0, 1.5, 1.8), (300.0, 1.0, 1.8),     # from D on: the approach speed
+    (30.0, 1.8, 1.8), (30.0, 2.0, 2.0)])                        # never below the leg's speed
+def test_approach_speed_rises_from_the_leg_speed_at_half_d_to_the_approach_speed_at_d(d1, u_leg, expected):
+    p = approach()
+    assert p.ar.to_float(approach_speed(p, p.ar.num(d1), p.ar.num(u_leg))) == pytest.approx(expected, abs=1e-9)
+
+
+def test_approach_speed_zero_is_off_and_a_bad_distance_is_refused():
+    assert approach(u_app=0.0) is None
+    with pytest.raises(ValueError):
+        approach(d_full=0.0)
+
+
+@pytest.mark.parametrize("d1, u_leg", [(0.0, 1.5), (6.3, 1.5), (-8.9, 1.0), (12.0, 1.0), (-100.0, 1.5), (7.0, 1.8)])
+def test_fixed_point_approach_speed_follows_the_float_law(d1, u_leg):
+    pf, pq = approach("float"), approach("fixed")
+    vf = approach_speed(pf, pf.ar.num(d1), pf.ar.num(u_leg))
+    vq = approach_speed(pq, pq.ar.num(d1), pq.ar.num(u_leg))
+    assert pq.ar.to_float(vq) == pytest.approx(pf.ar.to_float(vf), abs=1e-3)
