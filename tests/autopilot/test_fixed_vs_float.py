@@ -67,6 +67,29 @@ class Memory:
     sum_abs_speed_err_dt: float = 0.0
     sum_e_theta_err_dt: float = 0.0
     sum_abs_theta_err_dt: float = 0.0
+    sum_e_u_dt: float = 0.0          # the approach speed's error, integrated by the speed loop
+
+
+def track_error_bounds(cfg, nav, info) -> tuple[float, float]:
+    """|fixed - float| of d1 and d2 (m): Q2.30 unit vectors times the offset from the leg's start, and the
+    conversions and products."""
+    a, _ = cfg.mission.leg(info.leg_index) if not info.mission_complete else cfg.mission.leg(cfg.mission.leg_count - 1)
+    rel = abs(nav.north_m - a.north_m) + abs(nav.east_m - a.east_m) + abs(nav.depth_m - a.depth_m)
+    unit = 0.5 * 2.0 ** -30                 # Q2.30 unit vectors
+    return unit * rel + 6 * LSB, unit * rel + 8 * LSB
+
+
+def approach_speed_bound(cfg, d1, e_d1) -> float:
+    """|fixed - float| of the speed command (m/s): the approach speed's ramp u_leg + gap (|d1| 2/D - 1)
+    (los_guidance.approach_speed), with the rounding of 2/D and of the two speeds and two truncating products."""
+    p = cfg.params
+    u_leg = min(p["SPD_CRUISE_M_S"], p["SPD_MAX_M_S"])
+    gap = min(p["GUID_APP_SPD"], p["SPD_MAX_M_S"]) - u_leg
+    if p["GUID_LAW"] != 3 or p["GUID_APP_SPD"] <= 0.0 or gap <= 0.0:
+        return 0.5 * LSB
+    inv = 2.0 / p["GUID_APP_D_M"]
+    e_x = inv * e_d1 + 0.5 * LSB * abs(d1) + LSB
+    return gap * e_x + abs(abs(d1) * inv - 1.0) * LSB + 3 * LSB
 
 
 def frame_bounds(cfg, gains, nav, info, mem: Memory) -> Bounds:
@@ -78,11 +101,7 @@ def frame_bounds(cfg, gains, nav, info, mem: Memory) -> Bounds:
     p = cfg.params
     dt = p["FRAME_PERIOD_MS"] / 1000.0
     k = mem.frames
-    a, _ = cfg.mission.leg(info.leg_index) if not info.mission_complete else cfg.mission.leg(cfg.mission.leg_count - 1)
-    rel = abs(nav.north_m - a.north_m) + abs(nav.east_m - a.east_m) + abs(nav.depth_m - a.depth_m)
-    unit = 0.5 * 2.0 ** -30                 # Q2.30 unit vectors
-    e_d1 = unit * rel + 6 * LSB             # 2 conversions of 3 coordinates, 2-3 products
-    e_d2 = unit * rel + 8 * LSB
+    e_d1, e_d2 = track_error_bounds(cfg, nav, info)   # 2 conversions of 3 coordinates, 2-3 products
 
     def e_corr(plane, d, e_d, sum_abs_d_dt):
         kp, ki, kd = p[f"GUID_{plane}_KP"], p[f"GUID_{plane}_KI"], p[f"GUID_{plane}_KD"]
@@ -124,9 +143,11 @@ def frame_bounds(cfg, gains, nav, info, mem: Memory) -> Bounds:
     xp = (theta_i_prev, nav.pitch_rad - info.theta_com_rad, nav.w_m_s, nav.q_rad_s)
     stn, e_sp = e_delta(gains.pitch, xp, (e_ti, e_theta_err, 0.5 * LSB, 0.5 * LSB), info.sigma_pitch,
                         p["SMC_P_ETA_SCL"], p["SMC_P_PHI_SCL"])
-    u_com = p["SPD_CRUISE_M_S"]
+    u_com = info.u_com_m_s
     err = abs(u_com - nav.u_m_s)
+    e_u = approach_speed_bound(cfg, info.d1_m, e_d1)
     rpm = (0.5 * LSB * (u_com + err + mem.sum_abs_speed_err_dt)
+           + (p["SPD_FF_RPM_MPS"] + p["SPD_KP"]) * e_u + p["SPD_KI"] * mem.sum_e_u_dt
            + (0.5 * p["SPD_FF_RPM_MPS"] + p["SPD_KP"] + p["SPD_KI"] * k * (dt + 1)) * LSB + 5 * LSB)
     return Bounds(rud, stn, rpm, e_d1, e_d2, e_sh, e_sp, e_psi_err, e_theta_err)
 
@@ -134,11 +155,13 @@ def frame_bounds(cfg, gains, nav, info, mem: Memory) -> Bounds:
 def remember(mem: Memory, cfg, nav, info) -> Memory:
     """Memory including this frame's track and speed errors (call before frame_bounds)."""
     dt = cfg.params["FRAME_PERIOD_MS"] / 1000.0
+    e_u = approach_speed_bound(cfg, info.d1_m, track_error_bounds(cfg, nav, info)[0])
     return dataclasses.replace(
         mem, frames=mem.frames + 1,
         sum_abs_d1_dt=mem.sum_abs_d1_dt + abs(info.d1_m) * dt,
         sum_abs_d2_dt=mem.sum_abs_d2_dt + abs(info.d2_m) * dt,
-        sum_abs_speed_err_dt=mem.sum_abs_speed_err_dt + abs(cfg.params["SPD_CRUISE_M_S"] - nav.u_m_s) * dt,
+        sum_abs_speed_err_dt=mem.sum_abs_speed_err_dt + abs(info.u_com_m_s - nav.u_m_s) * dt,
+        sum_e_u_dt=mem.sum_e_u_dt + e_u * dt,
     )
 
 
