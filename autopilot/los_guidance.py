@@ -29,6 +29,10 @@ look-ahead time T (Delta = T times the ground speed), which a fixed Delta cannot
 default), but never so far that the progress U cos(heading offset) + c . t drops below v_min (in a current
 across the track the fastest closing is almost square to it; with a head current that would go backwards).
 
+Approach speed (GUID_APP_SPD, GUID_APP_D_M = D; used with the closing-rate law): the speed command is the leg's
+within D/2 of the track and u_app from D on, linear between, never below the leg's; heading square to a current
+across the track closes at U - c_r, so the speed is the lever left once the heading is at its bound.
+
 d1 is the cross-track error (m, + right), Delta the look-ahead distance, t and r the leg's horizontal unit
 vectors, c the observer's current estimate, U the leg's speed command through the water. The LOS laws return
 chi' - crab' and the closing-rate law psi' - crab, so that psi_com = psi0 - (that) in both.
