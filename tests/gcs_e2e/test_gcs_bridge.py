@@ -94,6 +94,7 @@ def test_a_parameter_set_is_swapped_in_at_the_next_frame_keeping_the_laws_state_
     for _ in range(4):
         rig.frame()
     index = rig.edge.firmware.state.frame_index
+    rig.param_set("GUID_APP_SPD", 0.0)      # the sample is 20 m off the track: no approach speed, the cruise speed
     replies = rig.param_set("SPD_CRUISE_M_S", 1.25)
     assert values(replies, "SPD_CRUISE_M_S") == [1.25]
     rig.frame()
