@@ -160,6 +160,9 @@ PARAM_TABLE: tuple = (
     ParamDef("NAV_HB_RW_DEG", "deg/sqrt(s)", 0.0, 1.0, 0.0, "random walk of the heading bias state"),
     ParamDef("NAV_DR_TAU_S", "s", 0.2, 600.0, 5.0,
              "dead reckoning: low-pass of the measured minus the filtered water velocity"),
+    # approach speed with the closing-rate law (docs/guidance.md, "Approach speed")
+    ParamDef("GUID_APP_SPD", "m/s", 0.0, 5.0, 1.8, "speed far off the track (<= SPD_MAX_M_S; 0 off)"),
+    ParamDef("GUID_APP_D_M", "m", 1.0, 500.0, 10.0, "approach speed from this cross-track error (half: none)"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs
