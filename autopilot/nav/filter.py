@@ -1,7 +1,7 @@
 """The navigation filter: sensor samples in, the state guidance and control use out (docs/navigation.md).
 
 A set of small decoupled Kalman filters, scalar ones and one 6-state, each measurement a scalar update so
-that every gain is one bounded reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
+that every gain is one bounded reciprocal (scalar.reciprocal) and every covariance stays in the range of Q16.16:
 
 - attitude (roll, pitch, heading), per axis: x <- x + (filtered rate, trapezoid) * dt, measured by the AHRS
   angle; covariance normalised by the measurement variance (Pn = P / R), growing by NAV_ATT_RW_FR of one raw
@@ -55,7 +55,7 @@ from typing import Any
 from autopilot.arith import Arith, clamp, sin_cos_approx, wrap_pi
 from autopilot.nav import horizontal as hz
 from autopilot.nav.samples import AhrsSample, DepthSample, DvlSample, FixSample
-from autopilot.nav.scalar import RatioTable, make_ratio_table, ratio, seconds
+from autopilot.nav.scalar import RatioTable, make_ratio_table, reciprocal, seconds
 from autopilot.params import ParamSet
 
 CM_PER_M = 100.0
@@ -246,10 +246,13 @@ def _kf1(p: NavParams, x, pn, innov):
     return x + k * innov, k
 
 
-def _gain1(p: NavParams, pn):
-    """Gain (and posterior normalised variance: the same number) of a normalised scalar filter, Pn / (Pn + 1).
-    Axes that share one Pn share it: computed once per sample, not once per axis."""
-    return pn * ratio(p.rt, p.one, pn + p.one)
+def _gain1(p: NavParams, pn, inv_s=None):
+    """Gain (and posterior normalised variance: the same number) of a normalised scalar filter, Pn / (Pn + 1);
+    inv_s: 1 / (Pn + 1) when the caller has it (the gate's). Axes that share one Pn share it: computed once
+    per sample, not once per axis."""
+    if inv_s is None:
+        inv_s = reciprocal(p.rt, pn + p.one)
+    return pn * inv_s
 
 
 def _grow(p: NavParams, pn, c, dt):
@@ -453,7 +456,7 @@ def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
     errors act on the current only: a second-order term)."""
     x = _x(s)
     m2, m3 = hz.col(s.cov, 2), hz.col(s.cov, 3)
-    x_new, cov, ok = hz.update2(p.rt, p.one, x, s.cov, 2, 3, zn_cms - x[2], ze_cms - x[3], m2, m3, m2, m3,
+    x_new, cov, ok = hz.update2(p.rt, x, s.cov, 2, 3, zn_cms - x[2], ze_cms - x[3], m2, m3, m2, m3,
                                 p.r_bottom, p.gate_fix)
     if not ok:
         return _with(s, bottom_rejected=s.bottom_rejected + 1)
@@ -470,13 +473,14 @@ def _depth(p: NavParams, s: NavState, d: DepthSample) -> NavState:
     pn = _grow(p, s.pn_depth, p.c_depth, dt)
     innov = z - pred
     zn = innov * p.inv_sig_depth
-    if zn * zn * ratio(p.rt, p.one, pn + p.one) > p.gate_1d and s.depth_rej_run < p.rej_reset:
+    inv_s = reciprocal(p.rt, pn + p.one)
+    if zn * zn * inv_s > p.gate_1d and s.depth_rej_run < p.rej_reset:
         return _with(s, t_depth_us=d.t_us, depth=pred, pn_depth=pn, depth_rejected=s.depth_rejected + 1,
                        depth_rej_run=s.depth_rej_run + 1)
     if s.depth_rej_run >= p.rej_reset:
         return _with(s, t_depth_us=d.t_us, depth=z, pn_depth=p.one, depth_rej_run=0)
-    depth, pn = _kf1(p, pred, pn, innov)
-    return _with(s, t_depth_us=d.t_us, depth=depth, pn_depth=pn, depth_rej_run=0)
+    k = _gain1(p, pn, inv_s)
+    return _with(s, t_depth_us=d.t_us, depth=pred + k * innov, pn_depth=k, depth_rej_run=0)
 
 
 def _restart_cov(p: NavParams, cov: tuple, r) -> tuple:
@@ -540,7 +544,7 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     m0, m1 = hz.col(cov_f, 0), hz.col(cov_f, 1)
     c0, c1 = hz.phi_col(m0, a, sn, se), hz.phi_col(m1, a, sn, se)
     x = _x(s)
-    x_new, cov, ok = hz.update2(p.rt, p.one, x, s.cov, 0, 1, zn - xf_n, ze - xf_e, m0, m1, c0, c1, r,
+    x_new, cov, ok = hz.update2(p.rt, x, s.cov, 0, 1, zn - xf_n, ze - xf_e, m0, m1, c0, c1, r,
                                 p.gate_fix)
     if not ok and s.fix_rej_run < p.rej_reset:
         return _with(s, fixes_rejected=s.fixes_rejected + 1, fix_rej_run=s.fix_rej_run + 1)

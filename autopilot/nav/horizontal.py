@@ -23,7 +23,7 @@ another: G G' = 0, so the product of the F is one plus their sum).
 from __future__ import annotations
 
 from autopilot.arith import clamp
-from autopilot.nav.scalar import ratio
+from autopilot.nav.scalar import reciprocal
 
 N_STATES = 6
 IDX = tuple(tuple((min(i, j) * (2 * N_STATES - min(i, j) + 1)) // 2 + abs(i - j) for j in range(N_STATES))
@@ -90,21 +90,23 @@ def clamp_diag(cov: tuple, lo, hi: tuple) -> tuple:
     return tuple(out)
 
 
-def update2(rt, one, x: tuple, cov: tuple, j0: int, j1: int, inn0, inn1, m0: list, m1: list, c0: list,
-            c1: list, r, gate):
+def update2(rt, x: tuple, cov: tuple, j0: int, j1: int, inn0, inn1, m0: list, m1: list, c0: list, c1: list,
+            r, gate):
     """Measure components j0 then j1 of a (past) state whose covariance columns are m0, m1, with the
-    present state's cross-covariance columns c0, c1 (the same as m0, m1 for a measurement of now).
+    present state's cross-covariance columns c0, c1 (the same lists as m0, m1 for a measurement of now:
+    then the past state's gain is the present one's and is not formed twice).
     Returns (x, cov, accepted): nothing changes when the normalised innovation squared of the pair passes
     `gate` (the two sequential terms add up to the joint chi-square)."""
-    inv0 = ratio(rt, one, m0[j0] + r)
+    inv0 = reciprocal(rt, m0[j0] + r)
     kp0 = [m * inv0 for m in m0]                     # the past state's gain (for the second component)
     inn1c = inn1 - kp0[j1] * inn0                     # second innovation given the first
     m1c = [m1[i] - kp0[i] * m0[j1] for i in range(N_STATES)]
-    inv1 = ratio(rt, one, m1c[j1] + r)
+    inv1 = reciprocal(rt, m1c[j1] + r)
     if inn0 * inn0 * inv0 + inn1c * inn1c * inv1 > gate:
         return x, cov, False
-    k0 = [c * inv0 for c in c0]
-    c1c = [c1[i] - k0[i] * m0[j1] for i in range(N_STATES)]
+    now = c0 is m0 and c1 is m1
+    k0 = kp0 if now else [c * inv0 for c in c0]
+    c1c = m1c if now else [c1[i] - k0[i] * m0[j1] for i in range(N_STATES)]
     k1 = [c * inv1 for c in c1c]
     x = tuple(x[i] + k0[i] * inn0 + k1[i] * inn1c for i in range(N_STATES))
     cov = downdate(downdate(cov, k0, c0), k1, c1c)

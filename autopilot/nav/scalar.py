@@ -1,10 +1,12 @@
 """Division-free helpers of the navigation filter: a bounded reciprocal and time stamps in seconds.
 
-ratio(n, d) = n / d for 0 < d < 2**16 by normalisation and Newton's iteration: d is scaled by a power of two
-into [1/2, 1) (a bounded search of a 24-entry table, so the compare count is fixed), 1/d is seeded with the
-linear minimax 48/17 - 32/17 d of [1/2, 1] (relative error <= 1/17) and refined three times, y <- y (2 - d y), each
-squaring the error (1/17 ** 8 = 1.4e-10 in float; in Q16.16 the rounding of the products, a few 1e-5
-relative, dominates). Multiply, add and compare only: what the firmware does per sample instead of `/`.
+ratio(n, d) = n / d for 0 < d < 2**16 by normalisation and Newton's iteration: d is scaled by a power of
+two into [1/2, 1) (a bisection of a 24-entry table, at most 5 compares; 2 for the band [1, 2) that holds
+every Pn + 1), 1/d is seeded with the linear minimax 48/17 - 32/17 d of [1/2, 1] (relative error <= 1/17)
+and refined three times, y <- y (2 - d y), each squaring the error (1/17 ** 8 = 1.4e-10 in float; in Q16.16
+the rounding of the products, a few 1e-5 relative, dominates). reciprocal(d) is ratio(1, d) without the
+product by n (the same number). Multiply, add and compare only: what the firmware does per sample instead
+of `/`.
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from autopilot.fixed_point import Q16_16
 POW2_MIN_EXP = -8          # the table covers denominators in [2**-8, 2**16)
 POW2_COUNT = 24
 NEWTON_STEPS = 3
+UNIT_BAND = -POW2_MIN_EXP   # the band [1, 2): bounds[UNIT_BAND] = 2
 
 
 @dataclass(frozen=True)
@@ -38,19 +41,40 @@ def make_ratio_table(ar: Arith) -> RatioTable:
                       seed_a=ar.num(48.0 / 17.0), seed_b=ar.num(32.0 / 17.0), two=ar.num(2.0))
 
 
-def ratio(t: RatioTable, n, d):
-    """n / d for a positive d (below 2**-8 it is taken as 2**-8, at or above 2**16 as the top band)."""
-    index = POW2_COUNT - 1
-    for i in range(POW2_COUNT):
-        if d < t.bounds[i]:
-            index = i
-            break
-    scale = t.inv_scales[index]
-    dm = d * scale
+def band(t: RatioTable, d) -> int:
+    """The first k with d < bounds[k] (the last band if none): a bisection, at most 5 compares, tried after
+    the band of [1, 2) that holds every normalised gain's Pn + 1 (2 compares)."""
+    b = t.bounds
+    if d < b[UNIT_BAND] and not d < b[UNIT_BAND - 1]:
+        return UNIT_BAND
+    lo, hi = 0, POW2_COUNT - 1
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if d < b[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+def _unit_reciprocal(t: RatioTable, dm):
+    """1 / dm for dm in [1/2, 1): the linear seed and NEWTON_STEPS iterations."""
     y = t.seed_a - t.seed_b * dm
     for _ in range(NEWTON_STEPS):
         y = y * (t.two - dm * y)
-    return (n * scale) * y
+    return y
+
+
+def reciprocal(t: RatioTable, d):
+    """1 / d for a positive d (the bands as in `ratio`): one product fewer than ratio(one, d), the same number."""
+    scale = t.inv_scales[band(t, d)]
+    return scale * _unit_reciprocal(t, d * scale)
+
+
+def ratio(t: RatioTable, n, d):
+    """n / d for a positive d (below 2**-8 it is taken as 2**-8, at or above 2**16 as the top band)."""
+    scale = t.inv_scales[band(t, d)]
+    return (n * scale) * _unit_reciprocal(t, d * scale)
 
 
 def seconds(ar: Arith, dt_us: int):

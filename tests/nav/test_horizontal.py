@@ -61,12 +61,12 @@ def test_two_sequential_components_are_the_joint_kalman_update_of_now():
     inn = z - h @ np.array(x)
     c0, c1 = hz.col(_packed(m), 0), hz.col(_packed(m), 1)
     rt = make_ratio_table(FLOAT)
-    x1, cov1, ok = hz.update2(rt, 1.0, x, _packed(m), 0, 1, inn[0], inn[1], c0, c1, c0, c1, r, 1e9)
+    x1, cov1, ok = hz.update2(rt, x, _packed(m), 0, 1, inn[0], inn[1], c0, c1, c0, c1, r, 1e9)
     assert ok
     assert np.allclose(x1, np.array(x) + k @ inn, atol=1e-9)
     assert np.allclose(_full(cov1), m - k @ h @ m, atol=1e-9)
     nis = float(inn @ np.linalg.inv(s) @ inn)
-    _x, _c, ok = hz.update2(rt, 1.0, x, _packed(m), 0, 1, inn[0], inn[1], c0, c1, c0, c1, r, nis * 0.999)
+    _x, _c, ok = hz.update2(rt, x, _packed(m), 0, 1, inn[0], inn[1], c0, c1, c0, c1, r, nis * 0.999)
     assert not ok                                             # the gate is the joint chi-square
 
 
@@ -89,7 +89,7 @@ def test_a_measurement_of_a_past_state_is_the_augmented_state_update():
     x = tuple(np.zeros(6))
     m0, m1 = hz.col(_packed(past_m), 0), hz.col(_packed(past_m), 1)
     c0, c1 = hz.phi_col(m0, a, sn, se), hz.phi_col(m1, a, sn, se)
-    x1, cov1, ok = hz.update2(make_ratio_table(FLOAT), 1.0, x, _packed(p_now), 0, 1, inn[0], inn[1], m0, m1,
+    x1, cov1, ok = hz.update2(make_ratio_table(FLOAT), x, _packed(p_now), 0, 1, inn[0], inn[1], m0, m1,
                               c0, c1, r, 1e9)
     assert ok
     assert np.allclose(x1, k @ inn, atol=1e-9)
