@@ -55,7 +55,7 @@ from typing import Any
 from autopilot.arith import Arith, clamp, sin_cos_approx, wrap_pi
 from autopilot.nav import horizontal as hz
 from autopilot.nav.samples import AhrsSample, DepthSample, DvlSample, FixSample
-from autopilot.nav.scalar import RatioTable, make_ratio_table, reciprocal, seconds
+from autopilot.nav.scalar import RatioTable, make_ratio_table, reciprocal, same, seconds
 from autopilot.params import ParamSet
 
 CM_PER_M = 100.0
@@ -169,6 +169,13 @@ class NavState:
     depth_rejected: int = 0
     depth_rej_run: int = 0     # consecutive rejections: at NAV_REJ_RESET the next one is accepted
     fix_rej_run: int = 0
+    # memos: what the last sample computed from its interval (and a variance) alone, reused while they repeat
+    # (sensors at a fixed rate: the products of dt once, the scalar filters' steady gains once)
+    ahrs_dt_us: int = -1
+    ahrs_k: tuple = ()     # dt, dt/2, c_rate dt, c_vel dt, c_att_rw dt^2, c_hdg_rw dt^2, c_att_turn dt, c_hdg_turn dt
+    rate_memo: tuple = ()  # (dt_us, pn_rate before, pn_rate after): the rate filter's steady state
+    vel_memo: tuple = ()   # (pn_vel before, pn_vel after) of the water-track update
+    depth_memo: tuple = ()  # (dt_us, pn_depth before, Pn predicted, 1 / (Pn + 1), gain)
 
 
 def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
@@ -294,8 +301,17 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     if not s.att_ready:
         return _with(s, att_ready=True, t_att_us=a.t_us, roll=roll_m, pitch=pitch_m, heading=wrap_pi(ar, hdg_m),
                        p_rate=pr, q_rate=qr, r_rate=rr, pn_att=p.one, pn_hdg=p.one, pn_rate=p.one)
-    dt = seconds(ar, a.t_us - s.t_att_us)
-    pn_rate = _walk(p, s.pn_rate, p.c_rate, dt)
+    dt_us = a.t_us - s.t_att_us
+    if dt_us == s.ahrs_dt_us:
+        memo = {}
+        dt, half_dt, rate_walk, vel_walk, att_rw, hdg_rw, att_turn, hdg_turn = s.ahrs_k
+    else:
+        dt = seconds(ar, dt_us)
+        dt2 = dt * dt
+        k = (dt, dt * p.half, p.c_rate * dt, p.c_vel * dt, p.c_att_rw * dt2, p.c_hdg_rw * dt2,
+             p.c_att_turn * dt, p.c_hdg_turn * dt)
+        memo = dict(ahrs_dt_us=dt_us, ahrs_k=k)
+        dt, half_dt, rate_walk, vel_walk, att_rw, hdg_rw, att_turn, hdg_turn = k
     mv, mr, mw, mq = p.m_v, p.m_r, p.m_w, p.m_q
     v_dot = mv[0] * s.v + mv[1] * s.r_rate + mv[2] * s.rudder_rad
     r_dot = mr[0] * s.v + mr[1] * s.r_rate + mr[2] * s.rudder_rad
@@ -304,27 +320,34 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     r_pred = s.r_rate + r_dot * dt
     q_pred = s.q_rate + q_dot * dt
     if s.vel_ready:
-        s = _with(s, v=s.v + v_dot * dt, w=s.w + w_dot * dt, pn_vel=_walk(p, s.pn_vel, p.c_vel, dt))
-    pn_r = _gain1(p, pn_rate)    # p, q, r share it (and the posterior variance is the gain)
+        memo.update(v=s.v + v_dot * dt, w=s.w + w_dot * dt,
+                    pn_vel=clamp(s.pn_vel + vel_walk, p.var_min, p.pn_max))
+    # p, q, r share one gain (and the posterior variance is the gain); at a fixed rate it settles
+    rm = s.rate_memo
+    if rm and rm[0] == dt_us and same(rm[1], s.pn_rate):
+        pn_r = rm[2]
+    else:
+        pn_r = _gain1(p, clamp(s.pn_rate + rate_walk, p.var_min, p.pn_max))
+        memo.update(rate_memo=(dt_us, s.pn_rate, pn_r))
     p_rate = s.p_rate + pn_r * (pr - s.p_rate)
     q_rate = q_pred + pn_r * (qr - q_pred)
     r_rate = r_pred + pn_r * (rr - r_pred)
     # the angles integrate the filtered rates (trapezoid over the interval): their error is the rate
     # filter's, pn_r of the gyro variance, not one raw gyro sample's
-    half_dt = dt * p.half
     roll_pred = s.roll + (s.p_rate + p_rate) * half_dt
     pitch_pred = s.pitch + (s.q_rate + q_rate) * half_dt
     hdg_pred = wrap_pi(ar, s.heading + (s.r_rate + r_rate) * half_dt)
     # ... and with the rate squared: in a manoeuvre the rate filter's model misses a fraction of the rate
     # (NAV_ATT_TURN_FR, correlated over about 1 s), which the angle integrates
-    pn_att = clamp(_grow(p, s.pn_att, p.c_att_rw, dt) + p.c_att_turn * dt * q_rate * q_rate, p.var_min, p.pn_max)
-    pn_hdg = clamp(_grow(p, s.pn_hdg, p.c_hdg_rw, dt) + p.c_hdg_turn * dt * r_rate * r_rate, p.var_min, p.pn_max)
+    lo, hi = p.var_min, p.pn_max
+    pn_att = clamp(clamp(s.pn_att + att_rw, lo, hi) + att_turn * q_rate * q_rate, lo, hi)
+    pn_hdg = clamp(clamp(s.pn_hdg + hdg_rw, lo, hi) + hdg_turn * r_rate * r_rate, lo, hi)
     pn_roll = _gain1(p, pn_att)
     roll = roll_pred + pn_roll * (roll_m - roll_pred)
     pitch = pitch_pred + pn_roll * (pitch_m - pitch_pred)
     heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
     return _with(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
-                   pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r)
+                   pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r, **memo)
 
 
 def body_to_ned(ar: Arith, roll, pitch, heading, u, v, w) -> tuple:
@@ -401,8 +424,13 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     if not (s.att_ready and d.water_valid):
         return s
     wu, wv, ww = n(d.wt_u_m_s), n(d.wt_v_m_s), n(d.wt_w_m_s)
+    vel_memo = s.vel_memo
     if s.vel_ready:
-        pn_u = _gain1(p, s.pn_vel)
+        if vel_memo and same(vel_memo[0], s.pn_vel):
+            pn_u = vel_memo[1]
+        else:
+            pn_u = _gain1(p, s.pn_vel)
+            vel_memo = (s.pn_vel, pn_u)
         u, v, w = s.u + pn_u * (wu - s.u), s.v + pn_u * (wv - s.v), s.w + pn_u * (ww - s.w)
     else:
         u, v, w, pn_u = wu, wv, ww, p.one
@@ -423,7 +451,7 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     if s.pos_ready:
         s = _predict_pos(p, s, d.t_us)
     s = _with(s, vel_ready=True, t_dvl_us=d.t_us, u=u, v=v, w=w, pn_vel=pn_u, vn_in=vn, ve_in=ve, vd_in=vd,
-              vn_sm=vn_sm, ve_sm=ve_sm, dr_n=dr_n, dr_e=dr_e)
+              vn_sm=vn_sm, ve_sm=ve_sm, dr_n=dr_n, dr_e=dr_e, vel_memo=vel_memo)
     if d.bottom_valid:
         # bottom minus water track of one ping: the vehicle's own motion cancels, the current is left
         cn, ce, _ = _rotate(rot, n(d.bt_u_m_s) - wu, n(d.bt_v_m_s) - wv, n(d.bt_w_m_s) - ww)
@@ -468,19 +496,26 @@ def _depth(p: NavParams, s: NavState, d: DepthSample) -> NavState:
     z = ar.num(d.depth_m)
     if not s.depth_ready:
         return _with(s, depth_ready=True, t_depth_us=d.t_us, depth=z, pn_depth=p.one)
-    dt = seconds(ar, d.t_us - s.t_depth_us)
+    dt_us = d.t_us - s.t_depth_us
+    dm = s.depth_memo     # Pn, 1 / (Pn + 1) and the gain are functions of the interval and Pn alone
+    memo = {}
+    if dm and dm[0] == dt_us and same(dm[1], s.pn_depth):
+        dt, pn, inv_s, gain = dm[2:]
+    else:
+        dt = seconds(ar, dt_us)
+        pn = _grow(p, s.pn_depth, p.c_depth, dt)
+        inv_s = reciprocal(p.rt, pn + p.one)
+        gain = _gain1(p, pn, inv_s)
+        memo = dict(depth_memo=(dt_us, s.pn_depth, dt, pn, inv_s, gain))
     pred = s.depth + s.vd_in * dt
-    pn = _grow(p, s.pn_depth, p.c_depth, dt)
     innov = z - pred
     zn = innov * p.inv_sig_depth
-    inv_s = reciprocal(p.rt, pn + p.one)
     if zn * zn * inv_s > p.gate_1d and s.depth_rej_run < p.rej_reset:
         return _with(s, t_depth_us=d.t_us, depth=pred, pn_depth=pn, depth_rejected=s.depth_rejected + 1,
-                       depth_rej_run=s.depth_rej_run + 1)
+                       depth_rej_run=s.depth_rej_run + 1, **memo)
     if s.depth_rej_run >= p.rej_reset:
-        return _with(s, t_depth_us=d.t_us, depth=z, pn_depth=p.one, depth_rej_run=0)
-    k = _gain1(p, pn, inv_s)
-    return _with(s, t_depth_us=d.t_us, depth=pred + k * innov, pn_depth=k, depth_rej_run=0)
+        return _with(s, t_depth_us=d.t_us, depth=z, pn_depth=p.one, depth_rej_run=0, **memo)
+    return _with(s, t_depth_us=d.t_us, depth=pred + gain * innov, pn_depth=gain, depth_rej_run=0, **memo)
 
 
 def _restart_cov(p: NavParams, cov: tuple, r) -> tuple:

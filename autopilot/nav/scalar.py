@@ -83,3 +83,9 @@ def seconds(ar: Arith, dt_us: int):
     if ar.name == "fixed":
         return Q16_16((dt_us * 65536) // 1_000_000 if dt_us >= 0 else -((-dt_us * 65536) // 1_000_000))
     return dt_us * 1e-6
+
+
+def same(a, b) -> bool:
+    """a and b the same number (in Q16.16 also the same saturation flag, which a result carries on): what
+    lets a memo of a function of that number give the result it gave before."""
+    return a == b and getattr(a, "sat", False) == getattr(b, "sat", False)
