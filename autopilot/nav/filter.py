@@ -173,6 +173,8 @@ class NavState:
     # (sensors at a fixed rate: the products of dt once, the scalar filters' steady gains once)
     ahrs_dt_us: int = -1
     ahrs_k: tuple = ()     # dt, dt/2, c_rate dt, c_vel dt, c_att_rw dt^2, c_hdg_rw dt^2, c_att_turn dt, c_hdg_turn dt
+    pos_dt_us: int = -1
+    pos_k: tuple = ()      # dt, _pos_interval, the output smoothing's go and keep of a horizontal prediction
     rate_memo: tuple = ()  # (dt_us, pn_rate before, pn_rate after): the rate filter's steady state
     vel_memo: tuple = ()   # (pn_vel before, pn_vel after) of the water-track update
     depth_memo: tuple = ()  # (dt_us, pn_depth before, Pn predicted, 1 / (Pn + 1), gain)
@@ -385,26 +387,38 @@ def _x_fields(p: NavParams, x: tuple, cov: tuple) -> dict:
                 p_pp=p_pp, p_cc=p_cc)
 
 
-def _q_diag(p: NavParams, s: NavState, dt) -> tuple:
-    """Process noise of a horizontal prediction over dt."""
+def _pos_interval(p: NavParams, dt) -> tuple:
+    """The products of a horizontal prediction's interval alone: (a = dt / 100, the process noise's
+    q_pos dt^2, q_cur dt, q_scale dt, q_hbias dt)."""
+    return dt * p.m_per_cm, p.q_pos * (dt * dt), p.q_cur * dt, p.q_scale * dt, p.q_hbias * dt
+
+
+def _q_diag(p: NavParams, s: NavState, dt, k: tuple) -> tuple:
+    """Process noise of a horizontal prediction over dt (k: its _pos_interval)."""
     turn = s.r_rate * dt   # the dead-reckoning error (heading bias, DVL scale) turns with the vehicle
     if turn < p.ar.zero:
         turn = p.ar.zero - turn
-    q_pos = p.q_pos * (dt * dt)
-    q_cur = p.q_cur * dt + p.q_turn * turn
-    return q_pos, q_pos, q_cur, q_cur, p.q_scale * dt, p.q_hbias * dt
+    q_cur = k[2] + p.q_turn * turn
+    return k[1], k[1], q_cur, q_cur, k[3], k[4]
 
 
 def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     """Horizontal prediction from s.t_pos_us to t_us on the stored velocity input."""
-    dt = seconds(p.ar, t_us - s.t_pos_us)
-    a = dt * p.m_per_cm
+    dt_us = t_us - s.t_pos_us
+    memo = {}
+    if dt_us == s.pos_dt_us:
+        dt, k, go, keep = s.pos_k
+    else:
+        dt = seconds(p.ar, dt_us)
+        k = _pos_interval(p, dt)
+        go = clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
+        keep = p.one - go
+        memo = dict(pos_dt_us=dt_us, pos_k=(dt, k, go, keep))
+    a = k[0]
     en, ee = hz.velocity_error(_x(s), s.vn_in, s.ve_in)
     pn = s.pn_m + s.vn_in * dt + en * a
     pe = s.pe_m + s.ve_in * dt + ee * a
-    cov = hz.predict(s.cov, a, s.vn_in, s.ve_in, _q_diag(p, s, dt))
-    go = clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
-    keep = p.one - go
+    cov = hz.predict(s.cov, a, s.vn_in, s.ve_in, _q_diag(p, s, dt, k))
     x = (pn, pe, s.cn_cms, s.ce_cms, s.sc_pct, s.hb_crad)
     # the part of the move that the measured-minus-filtered water velocity makes reaches the output through
     # the smoothing, as a correction does (the output moves on the filtered velocity)
@@ -415,7 +429,7 @@ def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
                    off_cn_cms=s.off_cn_cms * keep + s.lag_cn_cms * go,
                    off_ce_cms=s.off_ce_cms * keep + s.lag_ce_cms * go,
                    lag_n_m=lag_n * keep, lag_e_m=lag_e * keep, lag_cn_cms=s.lag_cn_cms * keep,
-                   lag_ce_cms=s.lag_ce_cms * keep)
+                   lag_ce_cms=s.lag_ce_cms * keep, **memo)
 
 
 def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
@@ -560,11 +574,12 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     t0, x0, cov0, vn0, ve0 = past
     # the stored state predicted forward to the measurement time
     dt0 = seconds(ar, f.t_us - t0)
-    a0 = dt0 * p.m_per_cm
+    k0 = _pos_interval(p, dt0)
+    a0 = k0[0]
     en, ee = hz.velocity_error(x0, vn0, ve0)
     xf_n = x0[0] + vn0 * dt0 + en * a0
     xf_e = x0[1] + ve0 * dt0 + ee * a0
-    cov_f = hz.predict(cov0, a0, vn0, ve0, _q_diag(p, s, dt0))
+    cov_f = hz.predict(cov0, a0, vn0, ve0, _q_diag(p, s, dt0, k0))
     # from the measurement time to now: elapsed time and water-velocity displacement, segment by segment
     t_prev, sn, se = f.t_us, ar.zero, ar.zero
     vn_seg, ve_seg = vn0, ve0

@@ -18,7 +18,6 @@ from autopilot.fixed_point import Q16_16
 
 POW2_MIN_EXP = -8          # the table covers denominators in [2**-8, 2**16)
 POW2_COUNT = 24
-NEWTON_STEPS = 3
 UNIT_BAND = -POW2_MIN_EXP   # the band [1, 2): bounds[UNIT_BAND] = 2
 
 
@@ -58,16 +57,21 @@ def band(t: RatioTable, d) -> int:
 
 
 def _unit_reciprocal(t: RatioTable, dm):
-    """1 / dm for dm in [1/2, 1): the linear seed and NEWTON_STEPS iterations."""
+    """1 / dm for dm in [1/2, 1): the linear seed and the three Newton steps (written out: the hot path)."""
+    two = t.two
     y = t.seed_a - t.seed_b * dm
-    for _ in range(NEWTON_STEPS):
-        y = y * (t.two - dm * y)
-    return y
+    y = y * (two - dm * y)
+    y = y * (two - dm * y)
+    return y * (two - dm * y)
 
 
 def reciprocal(t: RatioTable, d):
     """1 / d for a positive d (the bands as in `ratio`): one product fewer than ratio(one, d), the same number."""
-    scale = t.inv_scales[band(t, d)]
+    b = t.bounds
+    if d < b[UNIT_BAND] and not d < b[UNIT_BAND - 1]:
+        scale = t.inv_scales[UNIT_BAND]
+    else:
+        scale = t.inv_scales[band(t, d)]
     return scale * _unit_reciprocal(t, d * scale)
 
 
