@@ -176,7 +176,9 @@ class NavState:
     pos_dt_us: int = -1
     pos_k: tuple = ()      # dt, _pos_interval, the output smoothing's go and keep of a horizontal prediction
     rate_memo: tuple = ()  # (dt_us, pn_rate before, pn_rate after): the rate filter's steady state
-    vel_memo: tuple = ()   # (pn_vel before, pn_vel after) of the water-track update
+    vel_memo: tuple = ()   # (Pn, gain) of the water-track update (_gain_memo)
+    att_memo: tuple = ()   # ... of the roll and pitch update
+    hdg_memo: tuple = ()   # ... of the heading update
     depth_memo: tuple = ()  # (dt_us, pn_depth before, Pn predicted, 1 / (Pn + 1), gain)
 
 
@@ -249,12 +251,6 @@ def _with(s: NavState, **changes) -> NavState:
 
 # ---- scalar normalised filter -------------------------------------------------------------------
 
-def _kf1(p: NavParams, x, pn, innov):
-    """Measurement update of a normalised scalar filter: (x, pn) after the innovation `innov`."""
-    k = _gain1(p, pn)
-    return x + k * innov, k
-
-
 def _gain1(p: NavParams, pn, inv_s=None):
     """Gain (and posterior normalised variance: the same number) of a normalised scalar filter, Pn / (Pn + 1);
     inv_s: 1 / (Pn + 1) when the caller has it (the gate's). Axes that share one Pn share it: computed once
@@ -262,6 +258,15 @@ def _gain1(p: NavParams, pn, inv_s=None):
     if inv_s is None:
         inv_s = reciprocal(p.rt, pn + p.one)
     return pn * inv_s
+
+
+def _gain_memo(p: NavParams, pn, memo: tuple):
+    """(_gain1 of pn, the memo (pn, gain)): the last gain again when pn repeats (a variance at its steady
+    state, or a turn term that rounds to nothing)."""
+    if memo and same(memo[0], pn):
+        return memo[1], memo
+    gain = _gain1(p, pn)
+    return gain, (pn, gain)
 
 
 def _grow(p: NavParams, pn, c, dt):
@@ -344,12 +349,14 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     lo, hi = p.var_min, p.pn_max
     pn_att = clamp(clamp(s.pn_att + att_rw, lo, hi) + att_turn * q_rate * q_rate, lo, hi)
     pn_hdg = clamp(clamp(s.pn_hdg + hdg_rw, lo, hi) + hdg_turn * r_rate * r_rate, lo, hi)
-    pn_roll = _gain1(p, pn_att)
+    pn_roll, att_memo = _gain_memo(p, pn_att, s.att_memo)
     roll = roll_pred + pn_roll * (roll_m - roll_pred)
     pitch = pitch_pred + pn_roll * (pitch_m - pitch_pred)
-    heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
+    k_hdg, hdg_memo = _gain_memo(p, pn_hdg, s.hdg_memo)
+    heading = hdg_pred + k_hdg * wrap_pi(ar, hdg_m - hdg_pred)
     return _with(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
-                   pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r, **memo)
+                   pn_hdg=k_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r, att_memo=att_memo,
+                   hdg_memo=hdg_memo, **memo)
 
 
 def body_to_ned(ar: Arith, roll, pitch, heading, u, v, w) -> tuple:
@@ -440,11 +447,7 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     wu, wv, ww = n(d.wt_u_m_s), n(d.wt_v_m_s), n(d.wt_w_m_s)
     vel_memo = s.vel_memo
     if s.vel_ready:
-        if vel_memo and same(vel_memo[0], s.pn_vel):
-            pn_u = vel_memo[1]
-        else:
-            pn_u = _gain1(p, s.pn_vel)
-            vel_memo = (s.pn_vel, pn_u)
+        pn_u, vel_memo = _gain_memo(p, s.pn_vel, vel_memo)
         u, v, w = s.u + pn_u * (wu - s.u), s.v + pn_u * (wv - s.v), s.w + pn_u * (ww - s.w)
     else:
         u, v, w, pn_u = wu, wv, ww, p.one
