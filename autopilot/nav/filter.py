@@ -1,7 +1,7 @@
 """The navigation filter: sensor samples in, the state guidance and control use out (docs/navigation.md).
 
 A set of small decoupled Kalman filters, scalar ones and one 6-state, each measurement a scalar update so
-that every gain is one bounded reciprocal (scalar.ratio) and every covariance stays in the range of Q16.16:
+that every gain is one bounded reciprocal (scalar.reciprocal) and every covariance stays in the range of Q16.16:
 
 - attitude (roll, pitch, heading), per axis: x <- x + (filtered rate, trapezoid) * dt, measured by the AHRS
   angle; covariance normalised by the measurement variance (Pn = P / R), growing by NAV_ATT_RW_FR of one raw
@@ -55,7 +55,7 @@ from typing import Any
 from autopilot.arith import Arith, clamp, sin_cos_approx, wrap_pi
 from autopilot.nav import horizontal as hz
 from autopilot.nav.samples import AhrsSample, DepthSample, DvlSample, FixSample
-from autopilot.nav.scalar import RatioTable, make_ratio_table, ratio, seconds
+from autopilot.nav.scalar import RatioTable, make_ratio_table, reciprocal, same, seconds
 from autopilot.params import ParamSet
 
 CM_PER_M = 100.0
@@ -169,6 +169,17 @@ class NavState:
     depth_rejected: int = 0
     depth_rej_run: int = 0     # consecutive rejections: at NAV_REJ_RESET the next one is accepted
     fix_rej_run: int = 0
+    # memos: what the last sample computed from its interval (and a variance) alone, reused while they repeat
+    # (sensors at a fixed rate: the products of dt once, the scalar filters' steady gains once)
+    ahrs_dt_us: int = -1
+    ahrs_k: tuple = ()     # dt, dt/2, c_rate dt, c_vel dt, c_att_rw dt^2, c_hdg_rw dt^2, c_att_turn dt, c_hdg_turn dt
+    pos_dt_us: int = -1
+    pos_k: tuple = ()      # dt, _pos_interval, the output smoothing's go and keep of a horizontal prediction
+    rate_memo: tuple = ()  # (dt_us, pn_rate before, pn_rate after): the rate filter's steady state
+    vel_memo: tuple = ()   # (Pn, gain) of the water-track update (_gain_memo)
+    att_memo: tuple = ()   # ... of the roll and pitch update
+    hdg_memo: tuple = ()   # ... of the heading update
+    depth_memo: tuple = ()  # (dt_us, pn_depth before, Pn predicted, 1 / (Pn + 1), gain)
 
 
 def make_nav_params(ar: Arith, params: ParamSet) -> NavParams:
@@ -240,16 +251,22 @@ def _with(s: NavState, **changes) -> NavState:
 
 # ---- scalar normalised filter -------------------------------------------------------------------
 
-def _kf1(p: NavParams, x, pn, innov):
-    """Measurement update of a normalised scalar filter: (x, pn) after the innovation `innov`."""
-    k = _gain1(p, pn)
-    return x + k * innov, k
+def _gain1(p: NavParams, pn, inv_s=None):
+    """Gain (and posterior normalised variance: the same number) of a normalised scalar filter, Pn / (Pn + 1);
+    inv_s: 1 / (Pn + 1) when the caller has it (the gate's). Axes that share one Pn share it: computed once
+    per sample, not once per axis."""
+    if inv_s is None:
+        inv_s = reciprocal(p.rt, pn + p.one)
+    return pn * inv_s
 
 
-def _gain1(p: NavParams, pn):
-    """Gain (and posterior normalised variance: the same number) of a normalised scalar filter, Pn / (Pn + 1).
-    Axes that share one Pn share it: computed once per sample, not once per axis."""
-    return pn * ratio(p.rt, p.one, pn + p.one)
+def _gain_memo(p: NavParams, pn, memo: tuple):
+    """(_gain1 of pn, the memo (pn, gain)): the last gain again when pn repeats (a variance at its steady
+    state, or a turn term that rounds to nothing)."""
+    if memo and same(memo[0], pn):
+        return memo[1], memo
+    gain = _gain1(p, pn)
+    return gain, (pn, gain)
 
 
 def _grow(p: NavParams, pn, c, dt):
@@ -291,8 +308,17 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     if not s.att_ready:
         return _with(s, att_ready=True, t_att_us=a.t_us, roll=roll_m, pitch=pitch_m, heading=wrap_pi(ar, hdg_m),
                        p_rate=pr, q_rate=qr, r_rate=rr, pn_att=p.one, pn_hdg=p.one, pn_rate=p.one)
-    dt = seconds(ar, a.t_us - s.t_att_us)
-    pn_rate = _walk(p, s.pn_rate, p.c_rate, dt)
+    dt_us = a.t_us - s.t_att_us
+    if dt_us == s.ahrs_dt_us:
+        memo = {}
+        dt, half_dt, rate_walk, vel_walk, att_rw, hdg_rw, att_turn, hdg_turn = s.ahrs_k
+    else:
+        dt = seconds(ar, dt_us)
+        dt2 = dt * dt
+        k = (dt, dt * p.half, p.c_rate * dt, p.c_vel * dt, p.c_att_rw * dt2, p.c_hdg_rw * dt2,
+             p.c_att_turn * dt, p.c_hdg_turn * dt)
+        memo = dict(ahrs_dt_us=dt_us, ahrs_k=k)
+        dt, half_dt, rate_walk, vel_walk, att_rw, hdg_rw, att_turn, hdg_turn = k
     mv, mr, mw, mq = p.m_v, p.m_r, p.m_w, p.m_q
     v_dot = mv[0] * s.v + mv[1] * s.r_rate + mv[2] * s.rudder_rad
     r_dot = mr[0] * s.v + mr[1] * s.r_rate + mr[2] * s.rudder_rad
@@ -301,27 +327,36 @@ def _ahrs(p: NavParams, s: NavState, a: AhrsSample) -> NavState:
     r_pred = s.r_rate + r_dot * dt
     q_pred = s.q_rate + q_dot * dt
     if s.vel_ready:
-        s = _with(s, v=s.v + v_dot * dt, w=s.w + w_dot * dt, pn_vel=_walk(p, s.pn_vel, p.c_vel, dt))
-    pn_r = _gain1(p, pn_rate)    # p, q, r share it (and the posterior variance is the gain)
+        memo.update(v=s.v + v_dot * dt, w=s.w + w_dot * dt,
+                    pn_vel=clamp(s.pn_vel + vel_walk, p.var_min, p.pn_max))
+    # p, q, r share one gain (and the posterior variance is the gain); at a fixed rate it settles
+    rm = s.rate_memo
+    if rm and rm[0] == dt_us and same(rm[1], s.pn_rate):
+        pn_r = rm[2]
+    else:
+        pn_r = _gain1(p, clamp(s.pn_rate + rate_walk, p.var_min, p.pn_max))
+        memo.update(rate_memo=(dt_us, s.pn_rate, pn_r))
     p_rate = s.p_rate + pn_r * (pr - s.p_rate)
     q_rate = q_pred + pn_r * (qr - q_pred)
     r_rate = r_pred + pn_r * (rr - r_pred)
     # the angles integrate the filtered rates (trapezoid over the interval): their error is the rate
     # filter's, pn_r of the gyro variance, not one raw gyro sample's
-    half_dt = dt * p.half
     roll_pred = s.roll + (s.p_rate + p_rate) * half_dt
     pitch_pred = s.pitch + (s.q_rate + q_rate) * half_dt
     hdg_pred = wrap_pi(ar, s.heading + (s.r_rate + r_rate) * half_dt)
     # ... and with the rate squared: in a manoeuvre the rate filter's model misses a fraction of the rate
     # (NAV_ATT_TURN_FR, correlated over about 1 s), which the angle integrates
-    pn_att = clamp(_grow(p, s.pn_att, p.c_att_rw, dt) + p.c_att_turn * dt * q_rate * q_rate, p.var_min, p.pn_max)
-    pn_hdg = clamp(_grow(p, s.pn_hdg, p.c_hdg_rw, dt) + p.c_hdg_turn * dt * r_rate * r_rate, p.var_min, p.pn_max)
-    pn_roll = _gain1(p, pn_att)
+    lo, hi = p.var_min, p.pn_max
+    pn_att = clamp(clamp(s.pn_att + att_rw, lo, hi) + att_turn * q_rate * q_rate, lo, hi)
+    pn_hdg = clamp(clamp(s.pn_hdg + hdg_rw, lo, hi) + hdg_turn * r_rate * r_rate, lo, hi)
+    pn_roll, att_memo = _gain_memo(p, pn_att, s.att_memo)
     roll = roll_pred + pn_roll * (roll_m - roll_pred)
     pitch = pitch_pred + pn_roll * (pitch_m - pitch_pred)
-    heading, pn_hdg = _kf1(p, hdg_pred, pn_hdg, wrap_pi(ar, hdg_m - hdg_pred))
+    k_hdg, hdg_memo = _gain_memo(p, pn_hdg, s.hdg_memo)
+    heading = hdg_pred + k_hdg * wrap_pi(ar, hdg_m - hdg_pred)
     return _with(s, t_att_us=a.t_us, roll=roll, pitch=pitch, heading=wrap_pi(ar, heading), pn_att=pn_roll,
-                   pn_hdg=pn_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r)
+                   pn_hdg=k_hdg, p_rate=p_rate, q_rate=q_rate, r_rate=r_rate, pn_rate=pn_r, att_memo=att_memo,
+                   hdg_memo=hdg_memo, **memo)
 
 
 def body_to_ned(ar: Arith, roll, pitch, heading, u, v, w) -> tuple:
@@ -359,26 +394,38 @@ def _x_fields(p: NavParams, x: tuple, cov: tuple) -> dict:
                 p_pp=p_pp, p_cc=p_cc)
 
 
-def _q_diag(p: NavParams, s: NavState, dt) -> tuple:
-    """Process noise of a horizontal prediction over dt."""
+def _pos_interval(p: NavParams, dt) -> tuple:
+    """The products of a horizontal prediction's interval alone: (a = dt / 100, the process noise's
+    q_pos dt^2, q_cur dt, q_scale dt, q_hbias dt)."""
+    return dt * p.m_per_cm, p.q_pos * (dt * dt), p.q_cur * dt, p.q_scale * dt, p.q_hbias * dt
+
+
+def _q_diag(p: NavParams, s: NavState, dt, k: tuple) -> tuple:
+    """Process noise of a horizontal prediction over dt (k: its _pos_interval)."""
     turn = s.r_rate * dt   # the dead-reckoning error (heading bias, DVL scale) turns with the vehicle
     if turn < p.ar.zero:
         turn = p.ar.zero - turn
-    q_pos = p.q_pos * (dt * dt)
-    q_cur = p.q_cur * dt + p.q_turn * turn
-    return q_pos, q_pos, q_cur, q_cur, p.q_scale * dt, p.q_hbias * dt
+    q_cur = k[2] + p.q_turn * turn
+    return k[1], k[1], q_cur, q_cur, k[3], k[4]
 
 
 def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
     """Horizontal prediction from s.t_pos_us to t_us on the stored velocity input."""
-    dt = seconds(p.ar, t_us - s.t_pos_us)
-    a = dt * p.m_per_cm
+    dt_us = t_us - s.t_pos_us
+    memo = {}
+    if dt_us == s.pos_dt_us:
+        dt, k, go, keep = s.pos_k
+    else:
+        dt = seconds(p.ar, dt_us)
+        k = _pos_interval(p, dt)
+        go = clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
+        keep = p.one - go
+        memo = dict(pos_dt_us=dt_us, pos_k=(dt, k, go, keep))
+    a = k[0]
     en, ee = hz.velocity_error(_x(s), s.vn_in, s.ve_in)
     pn = s.pn_m + s.vn_in * dt + en * a
     pe = s.pe_m + s.ve_in * dt + ee * a
-    cov = hz.predict(s.cov, a, s.vn_in, s.ve_in, _q_diag(p, s, dt))
-    go = clamp(dt * p.inv_out_tau, p.ar.zero, p.one)
-    keep = p.one - go
+    cov = hz.predict(s.cov, a, s.vn_in, s.ve_in, _q_diag(p, s, dt, k))
     x = (pn, pe, s.cn_cms, s.ce_cms, s.sc_pct, s.hb_crad)
     # the part of the move that the measured-minus-filtered water velocity makes reaches the output through
     # the smoothing, as a correction does (the output moves on the filtered velocity)
@@ -389,7 +436,7 @@ def _predict_pos(p: NavParams, s: NavState, t_us: int) -> NavState:
                    off_cn_cms=s.off_cn_cms * keep + s.lag_cn_cms * go,
                    off_ce_cms=s.off_ce_cms * keep + s.lag_ce_cms * go,
                    lag_n_m=lag_n * keep, lag_e_m=lag_e * keep, lag_cn_cms=s.lag_cn_cms * keep,
-                   lag_ce_cms=s.lag_ce_cms * keep)
+                   lag_ce_cms=s.lag_ce_cms * keep, **memo)
 
 
 def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
@@ -398,8 +445,9 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     if not (s.att_ready and d.water_valid):
         return s
     wu, wv, ww = n(d.wt_u_m_s), n(d.wt_v_m_s), n(d.wt_w_m_s)
+    vel_memo = s.vel_memo
     if s.vel_ready:
-        pn_u = _gain1(p, s.pn_vel)
+        pn_u, vel_memo = _gain_memo(p, s.pn_vel, vel_memo)
         u, v, w = s.u + pn_u * (wu - s.u), s.v + pn_u * (wv - s.v), s.w + pn_u * (ww - s.w)
     else:
         u, v, w, pn_u = wu, wv, ww, p.one
@@ -420,7 +468,7 @@ def _dvl(p: NavParams, s: NavState, d: DvlSample) -> NavState:
     if s.pos_ready:
         s = _predict_pos(p, s, d.t_us)
     s = _with(s, vel_ready=True, t_dvl_us=d.t_us, u=u, v=v, w=w, pn_vel=pn_u, vn_in=vn, ve_in=ve, vd_in=vd,
-              vn_sm=vn_sm, ve_sm=ve_sm, dr_n=dr_n, dr_e=dr_e)
+              vn_sm=vn_sm, ve_sm=ve_sm, dr_n=dr_n, dr_e=dr_e, vel_memo=vel_memo)
     if d.bottom_valid:
         # bottom minus water track of one ping: the vehicle's own motion cancels, the current is left
         cn, ce, _ = _rotate(rot, n(d.bt_u_m_s) - wu, n(d.bt_v_m_s) - wv, n(d.bt_w_m_s) - ww)
@@ -453,7 +501,7 @@ def _bottom_update(p: NavParams, s: NavState, zn_cms, ze_cms) -> NavState:
     errors act on the current only: a second-order term)."""
     x = _x(s)
     m2, m3 = hz.col(s.cov, 2), hz.col(s.cov, 3)
-    x_new, cov, ok = hz.update2(p.rt, p.one, x, s.cov, 2, 3, zn_cms - x[2], ze_cms - x[3], m2, m3, m2, m3,
+    x_new, cov, ok = hz.update2(p.rt, x, s.cov, 2, 3, zn_cms - x[2], ze_cms - x[3], m2, m3, m2, m3,
                                 p.r_bottom, p.gate_fix)
     if not ok:
         return _with(s, bottom_rejected=s.bottom_rejected + 1)
@@ -465,18 +513,26 @@ def _depth(p: NavParams, s: NavState, d: DepthSample) -> NavState:
     z = ar.num(d.depth_m)
     if not s.depth_ready:
         return _with(s, depth_ready=True, t_depth_us=d.t_us, depth=z, pn_depth=p.one)
-    dt = seconds(ar, d.t_us - s.t_depth_us)
+    dt_us = d.t_us - s.t_depth_us
+    dm = s.depth_memo     # Pn, 1 / (Pn + 1) and the gain are functions of the interval and Pn alone
+    memo = {}
+    if dm and dm[0] == dt_us and same(dm[1], s.pn_depth):
+        dt, pn, inv_s, gain = dm[2:]
+    else:
+        dt = seconds(ar, dt_us)
+        pn = _grow(p, s.pn_depth, p.c_depth, dt)
+        inv_s = reciprocal(p.rt, pn + p.one)
+        gain = _gain1(p, pn, inv_s)
+        memo = dict(depth_memo=(dt_us, s.pn_depth, dt, pn, inv_s, gain))
     pred = s.depth + s.vd_in * dt
-    pn = _grow(p, s.pn_depth, p.c_depth, dt)
     innov = z - pred
     zn = innov * p.inv_sig_depth
-    if zn * zn * ratio(p.rt, p.one, pn + p.one) > p.gate_1d and s.depth_rej_run < p.rej_reset:
+    if zn * zn * inv_s > p.gate_1d and s.depth_rej_run < p.rej_reset:
         return _with(s, t_depth_us=d.t_us, depth=pred, pn_depth=pn, depth_rejected=s.depth_rejected + 1,
-                       depth_rej_run=s.depth_rej_run + 1)
+                       depth_rej_run=s.depth_rej_run + 1, **memo)
     if s.depth_rej_run >= p.rej_reset:
-        return _with(s, t_depth_us=d.t_us, depth=z, pn_depth=p.one, depth_rej_run=0)
-    depth, pn = _kf1(p, pred, pn, innov)
-    return _with(s, t_depth_us=d.t_us, depth=depth, pn_depth=pn, depth_rej_run=0)
+        return _with(s, t_depth_us=d.t_us, depth=z, pn_depth=p.one, depth_rej_run=0, **memo)
+    return _with(s, t_depth_us=d.t_us, depth=pred + gain * innov, pn_depth=gain, depth_rej_run=0, **memo)
 
 
 def _restart_cov(p: NavParams, cov: tuple, r) -> tuple:
@@ -521,11 +577,12 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     t0, x0, cov0, vn0, ve0 = past
     # the stored state predicted forward to the measurement time
     dt0 = seconds(ar, f.t_us - t0)
-    a0 = dt0 * p.m_per_cm
+    k0 = _pos_interval(p, dt0)
+    a0 = k0[0]
     en, ee = hz.velocity_error(x0, vn0, ve0)
     xf_n = x0[0] + vn0 * dt0 + en * a0
     xf_e = x0[1] + ve0 * dt0 + ee * a0
-    cov_f = hz.predict(cov0, a0, vn0, ve0, _q_diag(p, s, dt0))
+    cov_f = hz.predict(cov0, a0, vn0, ve0, _q_diag(p, s, dt0, k0))
     # from the measurement time to now: elapsed time and water-velocity displacement, segment by segment
     t_prev, sn, se = f.t_us, ar.zero, ar.zero
     vn_seg, ve_seg = vn0, ve0
@@ -540,7 +597,7 @@ def _fix(p: NavParams, s: NavState, f: FixSample) -> NavState:
     m0, m1 = hz.col(cov_f, 0), hz.col(cov_f, 1)
     c0, c1 = hz.phi_col(m0, a, sn, se), hz.phi_col(m1, a, sn, se)
     x = _x(s)
-    x_new, cov, ok = hz.update2(p.rt, p.one, x, s.cov, 0, 1, zn - xf_n, ze - xf_e, m0, m1, c0, c1, r,
+    x_new, cov, ok = hz.update2(p.rt, x, s.cov, 0, 1, zn - xf_n, ze - xf_e, m0, m1, c0, c1, r,
                                 p.gate_fix)
     if not ok and s.fix_rej_run < p.rej_reset:
         return _with(s, fixes_rejected=s.fixes_rejected + 1, fix_rej_run=s.fix_rej_run + 1)
