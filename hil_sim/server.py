@@ -101,6 +101,7 @@ class SimServer:
         self.pacing: dict = {}
         self._next_heartbeat_ns: int | None = None
         self._muted = False
+        self.last_send_wall_ns: int | None = None      # wall time of the last message sent (any kind)
         self.mute_served = False
         self.busy_ns = Counter()
         self.extra: dict = {}
@@ -249,6 +250,7 @@ class SimServer:
         p0 = self.perf_ns()
         for msg in msgs:
             self.endpoint.send(msg)
+        self.last_send_wall_ns = self.now_ns()
         self.counters.states_sent += 1
         self.busy_ns["send"] += self.perf_ns() - p0
 
@@ -292,6 +294,7 @@ class SimServer:
 
     def send_heartbeat(self, running: bool = True) -> None:
         self.endpoint.send(simulator_heartbeat(lockstep=self.config.lockstep, running=running))
+        self.last_send_wall_ns = self.now_ns()
         self.counters.heartbeats_sent += 1
 
     def heartbeat_if_due(self, now_ns: int) -> None:
@@ -324,7 +327,8 @@ class SimServer:
         """Lockstep: mark the silent interval (edges logged)."""
         self._muted = muted
         self.mute_served = True
-        self.event("mute_start" if muted else "mute_end")
+        # the autopilot's link timeout runs from the last message it heard, sent before this boundary's plant steps
+        self.event("mute_start" if muted else "mute_end", last_send_wall_ns=self.last_send_wall_ns)
         log.warning("stream %s at t = %.2f s (test option --mute-at-s)", "muted" if muted else "restored",
                     self.plant.t_us / 1e6)
 

@@ -48,7 +48,8 @@ def test_a_lockstep_stream_that_stops_is_reported_as_failsafe_and_the_run_resume
     autopilot = read_json(muted_dir / "autopilot_stats.json")
     (mute_start,), (mute_end,) = events(sim, "mute_start"), events(sim, "mute_end")
     (enter,), (leave,) = events(autopilot, "failsafe_enter"), events(autopilot, "failsafe_exit")
-    engaged_after_s = (enter["wall_ns"] - mute_start["wall_ns"]) / 1e9
+    # the link timeout (1.5 s) runs from the last message sent, which precedes mute_start by a frame's plant steps
+    engaged_after_s = (enter["wall_ns"] - mute_start["last_send_wall_ns"]) / 1e9
     assert 1.5 <= engaged_after_s <= 1.5 + 0.5
     assert 0.0 <= (leave["wall_ns"] - mute_end["wall_ns"]) / 1e9 <= 0.5
     assert sim["autopilot_mode_last"] == "MISSION"
