@@ -43,6 +43,7 @@ from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP
 from autopilot.records import ActuatorCommand, NavInput
 from autopilot.smc import (PitchSmcState, SmcParams, initial_pitch_state, make_smc_params, smc_heading_step,
                            smc_pitch_step)
+from autopilot.gain_schedule import SCHED_MEASURED, GainSchedule, gain_scale, make_gain_schedule
 from autopilot.speed_control import SpeedParams, SpeedState, initial_speed_state, make_speed_params, speed_step
 from autopilot.track_geometry import LegGeometry, hold_leg_geometry, leg_geometry, track_errors
 from autopilot.arith import asin_approx
@@ -94,6 +95,8 @@ class FrameConfig:
     speed_findings: tuple = ()    # speed commands clamped to SPD_MAX_M_S: (leg, asked, flown)
     loiter_laws: tuple = ()       # per waypoint: LoiterParams of its circle (autopilot/loiter.py)
     loiter_centres: tuple = ()    # per waypoint: (north, east) of its circle's centre
+    smc_sched: GainSchedule | None = None   # speed schedule of the fin laws (None: off)
+    smc_sched_laws: int = 0                 # SMC_SCH_LAWS: 1 heading, 2 pitch
 
 
 @dataclass(frozen=True)
@@ -185,11 +188,13 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
                               gp.boundary_layer * p["SMC_P_PHI_SCL"], p["SMC_FUNC"], rad(p["SMC_STN_MAX_DEG"]), dt_s,
                               ti_max_rad_s=p["SMC_P_TI_MAX"]),
         speed=make_speed_params(ar, p["SPD_KP"], p["SPD_KI"], p["SPD_FF_RPM_MPS"], p["SPD_RPM_MAX"],
-                                p["SPD_IMAX_RPM"], dt_s),
+                                p["SPD_IMAX_RPM"], dt_s, ff_stern2_per_rad2=p["SPD_FF_STN2"]),
         seq=make_sequencer_params(ar, p["WP_RADIUS_M"], p["WP_CAPTURE"], len(legs), extras.pop("switches")),
         u_cruise_m_s=ar.num(min(p["SPD_CRUISE_M_S"], p["SPD_MAX_M_S"])),
         cur=make_current_observer_params(ar, p["GUID_CUR_TAU_S"], dt_s, p["SPD_CRUISE_M_S"], p["GUID_CUR_FF"],
                                          p["GUID_CUR_TAU0_S"]),
+        smc_sched=make_gain_schedule(ar, p["SMC_SCHED"], gains.meta.u0_m_s, p["SMC_SCH_UMIN"], p["SMC_SCH_UMAX"]),
+        smc_sched_laws=p["SMC_SCH_LAWS"],
         **extras,
     )
 
@@ -463,10 +468,15 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
     guid_h, guid_v, gh_info, gv_info = g.guid_h, g.guid_v, g.gh_info, g.gv_info
     psi_corr, theta_corr, psi_com, theta_com = g.psi_corr, g.theta_corr, g.psi_com, g.theta_com
 
-    rudder, smc_h_info = smc_heading_step(cfg.smc_h, wrap_pi(ar, heading), psi_com, v, r)
-    stern, smc_p, smc_p_info = smc_pitch_step(cfg.smc_p, state.smc_p, pitch, theta_com, w, q)
     u_com = cfg.u_cruise_m_s if g.u_com is None else g.u_com
-    rpm, speed, spd_info = speed_step(cfg.speed, state.speed, u_com, u)
+    scale_h = scale_p = None
+    if cfg.smc_sched is not None:
+        scale = gain_scale(cfg.smc_sched, u if cfg.smc_sched.source == SCHED_MEASURED else u_com)
+        scale_h = scale if cfg.smc_sched_laws & 1 else None
+        scale_p = scale if cfg.smc_sched_laws & 2 else None
+    rudder, smc_h_info = smc_heading_step(cfg.smc_h, wrap_pi(ar, heading), psi_com, v, r, scale_h)
+    stern, smc_p, smc_p_info = smc_pitch_step(cfg.smc_p, state.smc_p, pitch, theta_com, w, q, scale_p)
+    rpm, speed, spd_info = speed_step(cfg.speed, state.speed, u_com, u, stern)
     if g.stop_propeller:
         rpm, stern = ar.zero, ar.zero - cfg.smc_p.delta_max_rad
 

@@ -153,6 +153,14 @@ PARAM_TABLE: tuple = (
     ParamDef("WP_KH_OUT_DEG", "deg", 0.0, 90.0, 20.0, "keyhole: heading short of the next course at hand-over"),
     ParamDef("WP_KH_LEAD_M", "m", 0.0, 100.0, 15.0, "keyhole: turn-away begins this far before the waypoint"),
     ParamDef("WP_WO_SHIFT_R", "-", 0.0, 100.0, 1.0, "largest current shift of a wheel-over point, in WP_TURN_R_M"),
+    # speed scheduling of the sliding-mode laws (autopilot/gain_schedule.py, docs/guidance.md "Sliding-mode laws")
+    ParamDef("SMC_SCHED", "enum", 0, 2, 2, "fin commands x (u0/u)^2: 0 off, 1 commanded u, 2 measured u",
+             integer=True),
+    ParamDef("SMC_SCH_UMIN", "m/s", 0.1, 5.0, 0.8, "speed schedule: lowest speed it scales for"),
+    ParamDef("SMC_SCH_UMAX", "m/s", 0.1, 5.0, 2.2, "speed schedule: highest speed it scales for"),
+    ParamDef("SMC_SCH_LAWS", "bits", 1, 3, 3, "laws the speed schedule scales: 1 heading, 2 pitch, 3 both",
+             integer=True),
+    ParamDef("SPD_FF_STN2", "1/rad^2", 0.0, 10.0, 0.0, "propeller feedforward x (1 + this x stern^2): plane drag"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

@@ -2,6 +2,7 @@
 
     sigma = h^T x
     delta = -k^T x - (h^T b)^-1 * eta * f(sigma / phi),  saturated at +-delta_max
+(times the speed schedule's s(u) = (u0/u)^2 before the limit, when one is configured: autopilot.gain_schedule)
 with f = sign (the paper; phi unused), sat (clamp to +-1) or tanh (the bounded table approximation of
 autopilot.arith.tanh_approx). (h^T b)^-1 * eta and 1/phi are products formed when the gains are loaded.
 
@@ -78,10 +79,12 @@ def switching(p: SmcParams, sigma):
     return tanh_approx(p.ar, scaled)
 
 
-def smc_law(p: SmcParams, x: tuple):
-    """delta (rad, saturated), sigma and the saturation flag for state vector x."""
+def smc_law(p: SmcParams, x: tuple, scale=None):
+    """delta (rad, saturated), sigma and the saturation flag for state vector x; `scale` (a number of p.ar, or
+    None for 1) multiplies the command before the limit (the speed schedule, autopilot.gain_schedule)."""
     sigma = dot(p.h, x)
-    delta, saturated = clamp_sym(-dot(p.k, x) - p.hb_inv_eta * switching(p, sigma), p.delta_max_rad)
+    raw = -dot(p.k, x) - p.hb_inv_eta * switching(p, sigma)
+    delta, saturated = clamp_sym(raw if scale is None else scale * raw, p.delta_max_rad)
     return delta, sigma, saturated
 
 
@@ -90,10 +93,10 @@ def heading_error(ar: Arith, psi_rad, psi_com_rad):
     return wrap_pi(ar, psi_rad - psi_com_rad)
 
 
-def smc_heading_step(p: SmcParams, psi_rad, psi_com_rad, v_m_s, r_rad_s):
+def smc_heading_step(p: SmcParams, psi_rad, psi_com_rad, v_m_s, r_rad_s, scale=None):
     """Rudder angle (rad) for heading psi_rad toward psi_com_rad. Returns (rudder_rad, info)."""
     x = (heading_error(p.ar, psi_rad, psi_com_rad), v_m_s, r_rad_s)
-    delta, sigma, saturated = smc_law(p, x)
+    delta, sigma, saturated = smc_law(p, x, scale)
     return delta, SmcInfo(sigma=sigma, saturated=saturated)
 
 
@@ -101,11 +104,11 @@ def initial_pitch_state(p: SmcParams) -> PitchSmcState:
     return PitchSmcState(theta_i_rad_s=p.ar.zero)
 
 
-def smc_pitch_step(p: SmcParams, s: PitchSmcState, theta_rad, theta_com_rad, w_m_s, q_rad_s):
+def smc_pitch_step(p: SmcParams, s: PitchSmcState, theta_rad, theta_com_rad, w_m_s, q_rad_s, scale=None):
     """Stern-plane angle (rad) for pitch theta_rad toward theta_com_rad. Returns (stern_rad, state, info)."""
     theta_err = theta_rad - theta_com_rad
     x = (s.theta_i_rad_s, theta_err, w_m_s, q_rad_s)
-    delta, sigma, saturated = smc_law(p, x)
+    delta, sigma, saturated = smc_law(p, x, scale)
     candidate = clamp(s.theta_i_rad_s + theta_err * p.dt_s, -p.ti_max_rad_s, p.ti_max_rad_s)
     kept = only_shrink(s.theta_i_rad_s, candidate, saturated)
     return delta, PitchSmcState(theta_i_rad_s=kept), SmcInfo(sigma=sigma, saturated=saturated)
