@@ -97,6 +97,7 @@ class FrameConfig:
     loiter_centres: tuple = ()    # per waypoint: (north, east) of its circle's centre
     smc_sched: GainSchedule | None = None   # speed schedule of the fin laws (None: off)
     smc_sched_laws: int = 0                 # SMC_SCH_LAWS: 1 heading, 2 pitch
+    pitch_cur_ff: bool = False              # GUID_V_CUR_FF: path angle through the water for the current
 
 
 @dataclass(frozen=True)
@@ -194,7 +195,7 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
         cur=make_current_observer_params(ar, p["GUID_CUR_TAU_S"], dt_s, p["SPD_CRUISE_M_S"], p["GUID_CUR_FF"],
                                          p["GUID_CUR_TAU0_S"]),
         smc_sched=make_gain_schedule(ar, p["SMC_SCHED"], gains.meta.u0_m_s, p["SMC_SCH_UMIN"], p["SMC_SCH_UMAX"]),
-        smc_sched_laws=p["SMC_SCH_LAWS"],
+        smc_sched_laws=p["SMC_SCH_LAWS"], pitch_cur_ff=bool(p["GUID_V_CUR_FF"]),
         **extras,
     )
 
@@ -348,7 +349,7 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
     cur = current_observer_step(cfg.cur, state.cur, nav.t_us, north, east, *numbers[3:9])
     u_com, inv_u = _leg_speed(cfg, seq)
     theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, err.d2_m)
-    theta_com = leg.theta0_rad - theta_corr
+    theta_com = leg.theta0_rad + _leg_pitch_crab(cfg, cur, leg, inv_u) - theta_corr
     if cfg.los is not None:
         c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n
         c_right = cur.cn_hat_m_s * leg.right_n + cur.ce_hat_m_s * leg.right_e
@@ -419,6 +420,15 @@ def _leg_crab(cfg: FrameConfig, cur: CurrentObserverState, leg: LegGeometry, inv
         return crab_angle(cfg.cur, cur, leg.right_n, leg.right_e)[0]
     across = cur.cn_hat_m_s * leg.right_n + cur.ce_hat_m_s * leg.right_e
     return asin_approx(cfg.ar, -across * inv_u)[0]
+
+
+def _leg_pitch_crab(cfg: FrameConfig, cur: CurrentObserverState, leg: LegGeometry, inv_u):
+    """The path angle through the water minus the leg's, for the current along the leg (docs/guidance.md,
+    "Sliding-mode laws"): sin(theta_w - theta0) = sin(theta0) c_along / U, and sin(theta0) c_along =
+    -(c . up); zero on a level leg, with GUID_V_CUR_FF = 0 or without the observer's feedforward."""
+    if not (cfg.cur.enabled and cfg.pitch_cur_ff):
+        return cfg.ar.zero
+    return asin_approx(cfg.ar, -(cur.cn_hat_m_s * leg.up_n + cur.ce_hat_m_s * leg.up_e) * inv_u)[0]
 
 
 @dataclass(frozen=True)

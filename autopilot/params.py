@@ -161,6 +161,8 @@ PARAM_TABLE: tuple = (
     ParamDef("SMC_SCH_LAWS", "bits", 1, 3, 3, "laws the speed schedule scales: 1 heading, 2 pitch, 3 both",
              integer=True),
     ParamDef("SPD_FF_STN2", "1/rad^2", 0.0, 10.0, 0.0, "propeller feedforward x (1 + this x stern^2): plane drag"),
+    ParamDef("GUID_V_CUR_FF", "bool", 0, 1, 1, "pitch reference: path angle through the water for the current",
+             integer=True),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

@@ -28,12 +28,19 @@ def _section(name: str, state_doc: str, design) -> list[str]:
     ]
 
 
+def stern_drag_feedforward(vehicle) -> float:
+    """SPD_FF_STN2 (1/rad^2): the propeller's relative rpm increase per rad^2 of stern plane that holds the speed
+    against the plane's drag, |Xdsds| / (2 Cd0) (autopilot/speed_control.py); 0 for a model without Xdsds."""
+    return round(abs(vehicle.coeff.get("Xdsds", 0.0)) / (2.0 * vehicle.prop_cd0), 2)
+
+
 def _limits_and_params(vehicle) -> list[str]:
     """[limits]: the actuator full scales the design is for (the vehicle file's), which the firmware refuses to
     exceed and both HIL processes scale the wire by; [params]: the parameter values this vehicle needs."""
     rud = math.degrees(vehicle.rudder_max_rad)
     stn = math.degrees(vehicle.stern_max_rad)
     ff = round(vehicle.rpm_for_speed(1.0), 1)
+    ff_stern = stern_drag_feedforward(vehicle)
     return [
         "[limits]",
         "# the vehicle file's actuator limits = the HIL link's full scales (docs/vehicle-file.md)",
@@ -47,6 +54,7 @@ def _limits_and_params(vehicle) -> list[str]:
         f"SMC_STN_MAX_DEG = {_fmt(round(stn, 9))}",
         f"SPD_RPM_MAX = {_fmt(vehicle.rpm_max)}",
         f"SPD_FF_RPM_MPS = {_fmt(ff)}",
+        f"SPD_FF_STN2 = {_fmt(ff_stern)}",
         "",
     ]
 
