@@ -11,6 +11,7 @@ import pytest
 import autopilot.arith as arith
 import autopilot.frame as frame
 import autopilot.gain_schedule as gain_schedule
+import autopilot.lookup_table as lookup_table
 import autopilot.guidance as guidance
 import autopilot.smc as smc
 import autopilot.speed_control as speed_control
@@ -21,7 +22,7 @@ PER_FRAME = [
     arith.clamp, arith.clamp_sym, arith.sign, arith.wrap_pi, arith.tanh_approx, arith.only_shrink, arith.dot,
     track_geometry.track_errors, guidance.guidance_step, smc.switching, smc.smc_law, smc.heading_error,
     smc.smc_heading_step, smc.smc_pitch_step, speed_control.speed_step, waypoints.inside_sphere,
-    waypoints.sequencer_step, frame.frame_step, frame._nav_numbers, frame._active_leg, gain_schedule.gain_scale,
+    waypoints.sequencer_step, frame.frame_step, frame._nav_numbers, frame._active_leg, gain_schedule.gain_scale, lookup_table.table_value,
     frame.frame_control,
 ]
 

@@ -59,7 +59,7 @@ def test_q16_16_schedule_never_saturates_over_the_widest_band():
 def test_off_builds_no_table_and_bad_bands_are_refused():
     assert make_gain_schedule(FLOAT, SCHED_OFF, U0, ULO, UHI) is None
     assert make_gain_schedule(FLOAT, SCHED_COMMANDED, U0, ULO, UHI) is not None
-    assert len(make_gain_schedule(FLOAT, SCHED_COMMANDED, U0, ULO, UHI).values) == SCHED_PIECES
+    assert len(make_gain_schedule(FLOAT, SCHED_COMMANDED, U0, ULO, UHI).table.values) == SCHED_PIECES
     for lo, hi in ((1.0, 1.0), (2.0, 1.0), (0.0, 1.0)):
         with pytest.raises(ValueError):
             make_gain_schedule(FLOAT, SCHED_MEASURED, U0, lo, hi)
