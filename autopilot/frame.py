@@ -43,6 +43,7 @@ from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP
 from autopilot.records import ActuatorCommand, NavInput
 from autopilot.smc import (PitchSmcState, SmcParams, initial_pitch_state, make_smc_params, smc_heading_step,
                            smc_pitch_step)
+from autopilot.pitch_authority import make_steep_leg_speeds, steep_leg_speed
 from autopilot.gain_schedule import SCHED_MEASURED, GainSchedule, gain_scale, make_gain_schedule
 from autopilot.speed_control import SpeedParams, SpeedState, initial_speed_state, make_speed_params, speed_step
 from autopilot.track_geometry import LegGeometry, hold_leg_geometry, leg_geometry, track_errors
@@ -98,6 +99,7 @@ class FrameConfig:
     smc_sched: GainSchedule | None = None   # speed schedule of the fin laws (None: off)
     smc_sched_laws: int = 0                 # SMC_SCH_LAWS: 1 heading, 2 pitch
     pitch_cur_ff: bool = False              # GUID_V_CUR_FF: path angle through the water for the current
+    steep_speeds: tuple = ()                # per leg: SteepLegSpeed floor (autopilot/pitch_authority.py) or None
 
 
 @dataclass(frozen=True)
@@ -196,6 +198,9 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
                                          p["GUID_CUR_TAU0_S"]),
         smc_sched=make_gain_schedule(ar, p["SMC_SCHED"], gains.meta.u0_m_s, p["SMC_SCH_UMIN"], p["SMC_SCH_UMAX"]),
         smc_sched_laws=p["SMC_SCH_LAWS"], pitch_cur_ff=bool(p["GUID_V_CUR_FF"]),
+        steep_speeds=make_steep_leg_speeds(
+            ar, points, tuple(min(u, p["SPD_MAX_M_S"]) for u in mission.leg_speeds_m_s(p["SPD_CRUISE_M_S"])),
+            p["SMC_P_AUTH"], p["SPD_PITCH_USE"], p["SPD_MAX_M_S"]),
         **extras,
     )
 
@@ -348,6 +353,11 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
 
     cur = current_observer_step(cfg.cur, state.cur, nav.t_us, north, east, *numbers[3:9])
     u_com, inv_u = _leg_speed(cfg, seq)
+    flying_leg = cfg.steep_speeds and not (seq.mission_complete or seq.final_loiter)
+    steep = cfg.steep_speeds[seq.leg_index] if flying_leg else None
+    if steep is not None and seq.loiter_left == 0:
+        c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n if cfg.cur.enabled else ar.zero
+        u_com, inv_u = steep_leg_speed(steep, c_along, u_com, inv_u)
     theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, err.d2_m)
     theta_com = leg.theta0_rad + _leg_pitch_crab(cfg, cur, leg, inv_u) - theta_corr
     if cfg.los is not None:

@@ -163,6 +163,8 @@ PARAM_TABLE: tuple = (
     ParamDef("SPD_FF_STN2", "1/rad^2", 0.0, 10.0, 0.0, "propeller feedforward x (1 + this x stern^2): plane drag"),
     ParamDef("GUID_V_CUR_FF", "bool", 0, 1, 1, "pitch reference: path angle through the water for the current",
              integer=True),
+    ParamDef("SMC_P_AUTH", "1/(m/s)^2", 0.0, 10.0, 0.0, "stern-plane authority: sin(steady pitch at full plane) / u^2"),
+    ParamDef("SPD_PITCH_USE", "-", 0.0, 1.0, 0.8, "steep legs: share of SMC_P_AUTH a path may need (0 = no floor)"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

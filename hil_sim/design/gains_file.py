@@ -3,6 +3,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from hil_sim.design.linear_models import diving_model
+
 
 def _fmt(x: float) -> str:
     if not math.isfinite(x):
@@ -34,6 +38,17 @@ def stern_drag_feedforward(vehicle) -> float:
     return round(abs(vehicle.coeff.get("Xdsds", 0.0)) / (2.0 * vehicle.prop_cd0), 2)
 
 
+def pitch_authority(vehicle) -> float:
+    """SMC_P_AUTH, 1/(m/s)^2: sin of the steady pitch at full stern plane over u^2 (autopilot/pitch_authority.py),
+    from the diving model's steady state (w' = q' = 0, q = 0): theta per rad of plane, times the plane limit,
+    over u0^2. Both the planes' moment and theta's restoring moment are in the model, so u0 drops out."""
+    u0 = 1.0
+    m = diving_model(vehicle, u0)
+    a, b = m.a, m.b
+    theta_w = np.linalg.solve(np.array([[a[2, 1], a[2, 2]], [a[3, 1], a[3, 2]]]), -b[2:])
+    return round(abs(float(theta_w[0])) * vehicle.stern_max_rad / u0 ** 2, 4)
+
+
 def _limits_and_params(vehicle) -> list[str]:
     """[limits]: the actuator full scales the design is for (the vehicle file's), which the firmware refuses to
     exceed and both HIL processes scale the wire by; [params]: the parameter values this vehicle needs."""
@@ -55,6 +70,7 @@ def _limits_and_params(vehicle) -> list[str]:
         f"SPD_RPM_MAX = {_fmt(vehicle.rpm_max)}",
         f"SPD_FF_RPM_MPS = {_fmt(ff)}",
         f"SPD_FF_STN2 = {_fmt(ff_stern)}",
+        f"SMC_P_AUTH = {_fmt(pitch_authority(vehicle))}",
         "",
     ]
 
