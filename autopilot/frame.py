@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
-from autopilot.arith import Arith, get_arith, wrap_pi
+from autopilot.arith import Arith, clamp, get_arith, wrap_pi
 from autopilot.current_observer import (CurrentObserverParams, CurrentObserverState, crab_angle,
                                         current_observer_step, initial_current_observer_state,
                                         make_current_observer_params)
@@ -43,6 +43,8 @@ from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP
 from autopilot.records import ActuatorCommand, NavInput
 from autopilot.smc import (PitchSmcState, SmcParams, initial_pitch_state, make_smc_params, smc_heading_step,
                            smc_pitch_step)
+from autopilot.depth_profile import (DepthProfileParams, DepthProfileState, make_depth_profile_params,
+                                     profile_start, profile_step)
 from autopilot.pitch_authority import make_steep_leg_speeds, steep_leg_speed
 from autopilot.gain_schedule import SCHED_MEASURED, GainSchedule, gain_scale, make_gain_schedule
 from autopilot.speed_control import SpeedParams, SpeedState, initial_speed_state, make_speed_params, speed_step
@@ -100,6 +102,7 @@ class FrameConfig:
     smc_sched_laws: int = 0                 # SMC_SCH_LAWS: 1 heading, 2 pitch
     pitch_cur_ff: bool = False              # GUID_V_CUR_FF: path angle through the water for the current
     steep_speeds: tuple = ()                # per leg: SteepLegSpeed floor (autopilot/pitch_authority.py) or None
+    depth_prof: DepthProfileParams | None = None   # depth-change profile (autopilot/depth_profile.py), None: off
 
 
 @dataclass(frozen=True)
@@ -113,6 +116,7 @@ class FrameState:
     cur: CurrentObserverState
     sat_events_total: int
     los: LosState | None = None
+    depth_prof: DepthProfileState | None = None
 
 
 @dataclass(frozen=True)
@@ -201,6 +205,7 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
         steep_speeds=make_steep_leg_speeds(
             ar, points, tuple(min(u, p["SPD_MAX_M_S"]) for u in mission.leg_speeds_m_s(p["SPD_CRUISE_M_S"])),
             p["SMC_P_AUTH"], p["SPD_PITCH_USE"], p["SPD_MAX_M_S"]),
+        depth_prof=make_depth_profile_params(ar, p["DEP_PRF_T_S"], rad(p["GUID_V_LIM_DEG"]), dt_s),
         **extras,
     )
 
@@ -319,6 +324,7 @@ class GuidanceResult:
     los: LosState | None = None
     u_com: object = None            # the leg's speed command (None: cfg.u_cruise_m_s)
     stop_propeller: bool = False    # end action "surface": propeller stopped, planes set to rise
+    depth_prof: DepthProfileState | None = None
 
 
 def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
@@ -358,7 +364,17 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
     if steep is not None and seq.loiter_left == 0:
         c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n if cfg.cur.enabled else ar.zero
         u_com, inv_u = steep_leg_speed(steep, c_along, u_com, inv_u)
-    theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, err.d2_m)
+    d2_guided, theta_ff, prof = err.d2_m, None, state.depth_prof
+    if cfg.depth_prof is not None:
+        if prof is None or not guid_v_state.has_prev:     # a leg's first frame (or the mission's)
+            prof = profile_start(cfg.depth_prof, err.d2_m)
+        offset, theta_ff, moving, prof = profile_step(cfg.depth_prof, prof, err.d2_m, u_com, inv_u)
+        d2_guided = err.d2_m - offset
+        if moving:
+            guid_v_state = replace(guid_v_state, integ_m_s=ar.zero)
+    theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, d2_guided)
+    if theta_ff is not None:
+        theta_corr = clamp(theta_corr + theta_ff, -cfg.guid_v.limit_rad, cfg.guid_v.limit_rad)
     theta_com = leg.theta0_rad + _leg_pitch_crab(cfg, cur, leg, inv_u) - theta_corr
     if cfg.los is not None:
         c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n
@@ -384,7 +400,7 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
     elif seq.mission_complete and cfg.end_action == MIS_END_SURFACE:
         theta_com, u_com, stop = cfg.rise_theta_rad, ar.zero, True
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,
-                          psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab, los_state, u_com, stop)
+                          psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab, los_state, u_com, stop, prof)
 
 
 def _keyhole(cfg: FrameConfig, seq: SequencerState, heading, err, cur, psi_com, guid_h, los_state):
@@ -502,7 +518,7 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
 
     new_state = FrameState(frame_index=state.frame_index + 1, seq=seq, guid_h=guid_h, guid_v=guid_v,
                            smc_p=smc_p, speed=speed, cur=g.cur, sat_events_total=state.sat_events_total,
-                           los=g.los)
+                           los=g.los, depth_prof=g.depth_prof)
     sat_events = 0
     if ar.name == "fixed":
         observed = (north, east, depth, pitch, heading, u, v, w, q, r, err.d1_m, err.d2_m, err.along_m,
@@ -534,6 +550,7 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
 
 def _substates(state: FrameState):
     subs = (state.guid_h, state.guid_v, state.smc_p, state.speed, state.cur)
+    subs = subs if state.depth_prof is None else subs + (state.depth_prof,)
     return subs if state.los is None else subs + (state.los,)
 
 
@@ -558,4 +575,5 @@ def _clear_flags(state: FrameState) -> FrameState:
 
     return replace(state, guid_h=clean(state.guid_h), guid_v=clean(state.guid_v), smc_p=clean(state.smc_p),
                    speed=clean(state.speed), cur=clean(state.cur),
-                   los=clean(state.los) if state.los is not None else None)
+                   los=clean(state.los) if state.los is not None else None,
+                   depth_prof=clean(state.depth_prof) if state.depth_prof is not None else None)

@@ -165,6 +165,7 @@ PARAM_TABLE: tuple = (
              integer=True),
     ParamDef("SMC_P_AUTH", "1/(m/s)^2", 0.0, 10.0, 0.0, "stern-plane authority: sin(steady pitch at full plane) / u^2"),
     ParamDef("SPD_PITCH_USE", "-", 0.0, 1.0, 0.8, "steep legs: share of SMC_P_AUTH a path may need (0 = no floor)"),
+    ParamDef("DEP_PRF_T_S", "s", 0.0, 120.0, 10.0, "depth-change profile: final time constant (0 = off)"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs
