@@ -154,7 +154,7 @@ PARAM_TABLE: tuple = (
     ParamDef("WP_KH_LEAD_M", "m", 0.0, 100.0, 15.0, "keyhole: turn-away begins this far before the waypoint"),
     ParamDef("WP_WO_SHIFT_R", "-", 0.0, 100.0, 1.0, "largest current shift of a wheel-over point, in WP_TURN_R_M"),
     # speed scheduling of the sliding-mode laws (autopilot/gain_schedule.py, docs/guidance.md "Sliding-mode laws")
-    ParamDef("SMC_SCHED", "enum", 0, 2, 2, "fin commands x (u0/u)^2: 0 off, 1 commanded u, 2 measured u",
+    ParamDef("SMC_SCHED", "enum", 0, 2, 1, "fin commands x (u0/u)^2: 0 off, 1 commanded u, 2 measured u",
              integer=True),
     ParamDef("SMC_SCH_UMIN", "m/s", 0.1, 5.0, 0.8, "speed schedule: lowest speed it scales for"),
     ParamDef("SMC_SCH_UMAX", "m/s", 0.1, 5.0, 2.2, "speed schedule: highest speed it scales for"),
