@@ -364,15 +364,17 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
     if steep is not None and seq.loiter_left == 0:
         c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n if cfg.cur.enabled else ar.zero
         u_com, inv_u = steep_leg_speed(steep, c_along, u_com, inv_u)
-    d2_guided, theta_ff, prof = err.d2_m, None, state.depth_prof
+    d2_guided, theta_ff, prof, moving = err.d2_m, None, state.depth_prof, False
     if cfg.depth_prof is not None:
         if prof is None or not guid_v_state.has_prev:     # a leg's first frame (or the mission's)
             prof = profile_start(cfg.depth_prof, err.d2_m)
         offset, theta_ff, moving, prof = profile_step(cfg.depth_prof, prof, err.d2_m, u_com, inv_u)
         d2_guided = err.d2_m - offset
-        if moving:
+        if moving:   # the reference still moves: the guidance integral is held at zero
             guid_v_state = replace(guid_v_state, integ_m_s=ar.zero)
     theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, d2_guided)
+    if moving:
+        guid_v = replace(guid_v, integ_m_s=ar.zero)
     if theta_ff is not None:
         theta_corr = clamp(theta_corr + theta_ff, -cfg.guid_v.limit_rad, cfg.guid_v.limit_rad)
     theta_com = leg.theta0_rad + _leg_pitch_crab(cfg, cur, leg, inv_u) - theta_corr

@@ -12,6 +12,8 @@ import autopilot.arith as arith
 import autopilot.frame as frame
 import autopilot.gain_schedule as gain_schedule
 import autopilot.lookup_table as lookup_table
+import autopilot.depth_profile as depth_profile
+import autopilot.pitch_authority as pitch_authority
 import autopilot.guidance as guidance
 import autopilot.smc as smc
 import autopilot.speed_control as speed_control
@@ -23,6 +25,7 @@ PER_FRAME = [
     track_geometry.track_errors, guidance.guidance_step, smc.switching, smc.smc_law, smc.heading_error,
     smc.smc_heading_step, smc.smc_pitch_step, speed_control.speed_step, waypoints.inside_sphere,
     waypoints.sequencer_step, frame.frame_step, frame._nav_numbers, frame._active_leg, gain_schedule.gain_scale, lookup_table.table_value,
+    depth_profile.profile_start, depth_profile.profile_step, pitch_authority.steep_leg_speed, frame.frame_guidance,
     frame.frame_control,
 ]
 
