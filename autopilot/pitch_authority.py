@@ -70,8 +70,9 @@ def make_steep_leg_speeds(ar: Arith, points, leg_speeds, k_auth: float, use: flo
         if max(samples) <= u_leg:
             out.append(None)
             continue
+        inverse = lambda c, f=fn: 1.0 / f(c)
         out.append(SteepLegSpeed(speed=make_table(ar, fn, -C_RANGE_M_S, C_RANGE_M_S, C_PIECES),
-                                 inv_speed=make_table(ar, lambda c: 1.0 / fn(c), -C_RANGE_M_S, C_RANGE_M_S, C_PIECES)))
+                                 inv_speed=make_table(ar, inverse, -C_RANGE_M_S, C_RANGE_M_S, C_PIECES)))
     return tuple(out)
 
 

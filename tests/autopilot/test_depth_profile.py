@@ -66,7 +66,8 @@ def test_q16_16_and_float_follow_the_same_profile():
         d2 = 19.0 - 0.3 * k * DT
         of, ff_f, mf, sf = profile_step(pf, sf, d2, 1.5, 1.0 / 1.5)
         ox, ff_x, mx, sx = profile_step(px, sx, FIXED.num(d2), FIXED.num(1.5), FIXED.num(1.0 / 1.5))
-        assert FIXED.to_float(ox) == pytest.approx(of, abs=2e-3) and FIXED.to_float(ff_x) == pytest.approx(ff_f, abs=1e-3)
+        assert FIXED.to_float(ox) == pytest.approx(of, abs=2e-3)
+        assert FIXED.to_float(ff_x) == pytest.approx(ff_f, abs=1e-3)
         assert mf == mx
 
 

@@ -24,7 +24,8 @@ PER_FRAME = [
     arith.clamp, arith.clamp_sym, arith.sign, arith.wrap_pi, arith.tanh_approx, arith.only_shrink, arith.dot,
     track_geometry.track_errors, guidance.guidance_step, smc.switching, smc.smc_law, smc.heading_error,
     smc.smc_heading_step, smc.smc_pitch_step, speed_control.speed_step, waypoints.inside_sphere,
-    waypoints.sequencer_step, frame.frame_step, frame._nav_numbers, frame._active_leg, gain_schedule.gain_scale, lookup_table.table_value,
+    waypoints.sequencer_step, frame.frame_step, frame._nav_numbers, frame._active_leg, gain_schedule.gain_scale,
+    lookup_table.table_value,
     depth_profile.profile_start, depth_profile.profile_step, pitch_authority.steep_leg_speed, frame.frame_guidance,
     frame.frame_control,
 ]
