@@ -7,7 +7,8 @@ trig the function needs happens once, when the table is built.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from autopilot.arith import Arith, clamp
 
