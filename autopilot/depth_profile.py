@@ -36,6 +36,7 @@ class DepthProfileParams:
 @dataclass(frozen=True)
 class DepthProfileState:
     offset_m: Any   # p: where the reference is, relative to the path (same sign convention as d2)
+    used_m: Any     # the offset the last frame gave the guidance (for a derivative taken from a velocity)
 
 
 def make_depth_profile_params(ar: Arith, tau_s: float, theta_lim_rad: float, dt_s: float) -> DepthProfileParams | None:
@@ -51,7 +52,8 @@ def make_depth_profile_params(ar: Arith, tau_s: float, theta_lim_rad: float, dt_
 
 def profile_start(p: DepthProfileParams, d2_m) -> DepthProfileState:
     """The profile of a leg's first frame: LEAD_M ahead of the vehicle toward the path (none within LEAD_M)."""
-    return DepthProfileState(offset_m=d2_m - clamp(d2_m, -p.lead_m, p.lead_m))
+    offset = d2_m - clamp(d2_m, -p.lead_m, p.lead_m)
+    return DepthProfileState(offset_m=offset, used_m=offset)
 
 
 def profile_step(p: DepthProfileParams, s: DepthProfileState, d2_m, u_com_m_s, inv_u_s_m):
@@ -62,4 +64,4 @@ def profile_step(p: DepthProfileParams, s: DepthProfileState, d2_m, u_com_m_s, i
     # the reference never runs more than lead_m ahead of the vehicle: a vehicle slower than the ramp sets its pace
     nxt = clamp(s.offset_m - rate * p.dt_s, d2_m - p.lead_m, d2_m + p.lead_m)
     moving = abs(s.offset_m) > p.end_m
-    return s.offset_m, rate * inv_u_s_m, moving, DepthProfileState(offset_m=nxt)
+    return s.offset_m, rate * inv_u_s_m, moving, DepthProfileState(offset_m=nxt, used_m=s.offset_m)

@@ -365,9 +365,11 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
         c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n if cfg.cur.enabled else ar.zero
         u_com, inv_u = steep_leg_speed(steep, c_along, u_com, inv_u)
     d2_guided, theta_ff, prof, moving = err.d2_m, None, state.depth_prof, False
-    if cfg.depth_prof is not None:
-        if prof is None or not guid_v_state.has_prev:     # a leg's first frame (or the mission's)
+    if cfg.depth_prof is not None and (prof is not None or not guid_v_state.has_prev):
+        if not guid_v_state.has_prev:     # a leg's first frame (or the mission's)
             prof = profile_start(cfg.depth_prof, err.d2_m)
+        elif ground_velocity_ned is not None:    # d_prev from the velocity is on d2: move it onto d2 - p
+            guid_v_state = replace(guid_v_state, d_prev_m=guid_v_state.d_prev_m - prof.used_m)
         offset, theta_ff, moving, prof = profile_step(cfg.depth_prof, prof, err.d2_m, u_com, inv_u)
         d2_guided = err.d2_m - offset
         if moving:   # the reference still moves: the guidance integral is held at zero

@@ -110,3 +110,20 @@ def test_near_the_lane_the_profile_keeps_the_integral_that_the_paper_law_winds_u
     paper, profiled = run({"DEP_PRF_T_S": 0.0}), run({})
     assert paper > 20.0                      # m*s gathered by the paper's PID on the way in
     assert abs(profiled) < 0.1 * paper       # held while the reference moved; only its last seconds after
+
+
+def test_with_a_filtered_velocity_the_derivative_is_taken_relative_to_the_moving_reference():
+    from autopilot.frame import frame_guidance
+    cfg = build_frame_config(Mission.from_points(POINTS), ParamSet.default(), "nps_auv_u1p5")
+    state = initial_frame_state(cfg)
+    nav = dataclasses.replace(reference_nav(0), north_m=0.0, east_m=0.0, depth_m=1.0, heading_rad=math.pi / 2)
+    g0 = frame_guidance(cfg, state, nav)
+    state = dataclasses.replace(state, guid_h=g0.guid_h, guid_v=g0.guid_v, depth_prof=g0.depth_prof)
+    nav1 = dataclasses.replace(nav, t_us=500_000, east_m=0.75, depth_m=1.2)
+    g1 = frame_guidance(cfg, state, nav1, ground_velocity_ned=(0.0, 1.5, 0.4))
+    state = dataclasses.replace(state, guid_h=g1.guid_h, guid_v=g1.guid_v, depth_prof=g1.depth_prof)
+    nav2 = dataclasses.replace(nav, t_us=1_000_000, east_m=1.5, depth_m=1.4)
+    g2 = frame_guidance(cfg, state, nav2, ground_velocity_ned=(0.0, 1.5, 0.4))
+    p_dot = (g2.depth_prof.used_m - g1.depth_prof.used_m) / 0.5          # the reference's rate, m/s (< 0: down)
+    assert p_dot == pytest.approx(-1.5 * math.sin(LIM), abs=1e-6)      # the ramp, once the vehicle moves
+    assert g2.gv_info.d_dot_m_s == pytest.approx(-0.4 - p_dot, abs=1e-6)   # d2 falls at the 0.4 m/s of descent
