@@ -158,7 +158,7 @@ PARAM_TABLE: tuple = (
              integer=True),
     ParamDef("SMC_SCH_UMIN", "m/s", 0.1, 5.0, 0.8, "speed schedule: lowest speed it scales for"),
     ParamDef("SMC_SCH_UMAX", "m/s", 0.1, 5.0, 2.2, "speed schedule: highest speed it scales for"),
-    ParamDef("SMC_SCH_LAWS", "bits", 1, 3, 3, "laws the speed schedule scales: 1 heading, 2 pitch, 3 both",
+    ParamDef("SMC_SCH_LAWS", "bits", 1, 3, 2, "laws the speed schedule scales: 1 heading, 2 pitch, 3 both",
              integer=True),
     ParamDef("SPD_FF_STN2", "1/rad^2", 0.0, 10.0, 0.0, "propeller feedforward x (1 + this x stern^2): plane drag"),
     ParamDef("GUID_V_CUR_FF", "bool", 0, 1, 1, "pitch reference: path angle through the water for the current",
