@@ -39,7 +39,7 @@ from autopilot.los_guidance import (LOS_RATE, LosParams, LosState, initial_los_s
                                     make_rate_params)
 from autopilot.mission import Mission
 from autopilot.mission_checks import mission_findings, refusals
-from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP_TURN_PASS_BY, ParamSet
+from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP_TURN_PASS_BY, ParamError, ParamSet
 from autopilot.records import ActuatorCommand, NavInput
 from autopilot.smc import (PitchSmcState, SmcParams, initial_pitch_state, make_smc_params, smc_heading_step,
                            smc_pitch_step)
@@ -181,6 +181,9 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
             i_limit_rad=rad(p[f"GUID_{plane}_IMAX_DEG"]), dt_s=dt_s, bump_tau_s=p["GUID_BUMP_TAU_S"])
 
     gh, gp = gains.heading, gains.pitch
+    if p["SMC_SCHED"] and not p["SMC_SCH_UMIN"] < p["SMC_SCH_UMAX"]:
+        raise ParamError(f"SMC_SCH_UMIN {p['SMC_SCH_UMIN']:g} m/s must be below SMC_SCH_UMAX "
+                         f"{p['SMC_SCH_UMAX']:g} m/s (the speed schedule's band)")
     refused = refusals(mission_findings(mission, p))
     if refused:
         raise MissionNotFlyable("; ".join(f.text for f in refused))

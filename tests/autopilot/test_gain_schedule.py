@@ -106,3 +106,13 @@ def test_scaled_laws_agree_in_float_and_q16_16_across_speeds():
                 out.append((ar.to_float(rud), ar.to_float(stn)))
             (rf, sf), (rx, sx) = out
             assert rx == pytest.approx(rf, abs=2e-3) and sx == pytest.approx(sf, abs=2e-3)
+
+
+def test_an_empty_speed_band_is_refused_naming_both_parameters():
+    from autopilot.frame import build_frame_config
+    from autopilot.params import ParamError, ParamSet
+    from autopilot.reference import reference_mission
+    params = ParamSet.default().with_values({"SMC_SCH_UMIN": 1.5, "SMC_SCH_UMAX": 1.2})
+    with pytest.raises(ParamError, match="SMC_SCH_UMIN 1.5 m/s must be below SMC_SCH_UMAX 1.2"):
+        build_frame_config(reference_mission(), params, "nps_auv_u1p5")
+    build_frame_config(reference_mission(), params.with_value("SMC_SCHED", 0), "nps_auv_u1p5")   # off: no band
