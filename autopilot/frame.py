@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
-from autopilot.arith import Arith, get_arith, wrap_pi
+from autopilot.arith import Arith, clamp, get_arith, wrap_pi
 from autopilot.current_observer import (CurrentObserverParams, CurrentObserverState, crab_angle,
                                         current_observer_step, initial_current_observer_state,
                                         make_current_observer_params)
@@ -40,10 +40,14 @@ from autopilot.los_guidance import (LOS_RATE, ApproachParams, LosParams, LosStat
                                     make_rate_params)
 from autopilot.mission import Mission
 from autopilot.mission_checks import mission_findings, refusals
-from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP_TURN_PASS_BY, ParamSet
+from autopilot.params import GUID_LAW_PAPER, MIS_END_LOITER, MIS_END_SURFACE, WP_TURN_PASS_BY, ParamError, ParamSet
 from autopilot.records import ActuatorCommand, NavInput
 from autopilot.smc import (PitchSmcState, SmcParams, initial_pitch_state, make_smc_params, smc_heading_step,
                            smc_pitch_step)
+from autopilot.depth_profile import (DepthProfileParams, DepthProfileState, make_depth_profile_params,
+                                     profile_start, profile_step)
+from autopilot.pitch_authority import make_steep_leg_speeds, steep_leg_speed
+from autopilot.gain_schedule import SCHED_MEASURED, GainSchedule, gain_scale, make_gain_schedule
 from autopilot.speed_control import SpeedParams, SpeedState, initial_speed_state, make_speed_params, speed_step
 from autopilot.track_geometry import LegGeometry, hold_leg_geometry, leg_geometry, track_errors
 from autopilot.arith import asin_approx
@@ -96,6 +100,11 @@ class FrameConfig:
     speed_findings: tuple = ()    # speed commands clamped to SPD_MAX_M_S: (leg, asked, flown)
     loiter_laws: tuple = ()       # per waypoint: LoiterParams of its circle (autopilot/loiter.py)
     loiter_centres: tuple = ()    # per waypoint: (north, east) of its circle's centre
+    smc_sched: GainSchedule | None = None   # speed schedule of the fin laws (None: off)
+    smc_sched_laws: int = 0                 # SMC_SCH_LAWS: 1 heading, 2 pitch
+    pitch_cur_ff: bool = False              # GUID_V_CUR_FF: path angle through the water for the current
+    steep_speeds: tuple = ()                # per leg: SteepLegSpeed floor (autopilot/pitch_authority.py) or None
+    depth_prof: DepthProfileParams | None = None   # depth-change profile (autopilot/depth_profile.py), None: off
 
 
 @dataclass(frozen=True)
@@ -109,6 +118,7 @@ class FrameState:
     cur: CurrentObserverState
     sat_events_total: int
     los: LosState | None = None
+    depth_prof: DepthProfileState | None = None
 
 
 @dataclass(frozen=True)
@@ -173,6 +183,9 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
             i_limit_rad=rad(p[f"GUID_{plane}_IMAX_DEG"]), dt_s=dt_s, bump_tau_s=p["GUID_BUMP_TAU_S"])
 
     gh, gp = gains.heading, gains.pitch
+    if p["SMC_SCHED"] and not p["SMC_SCH_UMIN"] < p["SMC_SCH_UMAX"]:
+        raise ParamError(f"SMC_SCH_UMIN {p['SMC_SCH_UMIN']:g} m/s must be below SMC_SCH_UMAX "
+                         f"{p['SMC_SCH_UMAX']:g} m/s (the speed schedule's band)")
     refused = refusals(mission_findings(mission, p))
     if refused:
         raise MissionNotFlyable("; ".join(f.text for f in refused))
@@ -187,11 +200,17 @@ def build_frame_config(mission: Mission, params: ParamSet, gains, arith: str = "
                               gp.boundary_layer * p["SMC_P_PHI_SCL"], p["SMC_FUNC"], rad(p["SMC_STN_MAX_DEG"]), dt_s,
                               ti_max_rad_s=p["SMC_P_TI_MAX"]),
         speed=make_speed_params(ar, p["SPD_KP"], p["SPD_KI"], p["SPD_FF_RPM_MPS"], p["SPD_RPM_MAX"],
-                                p["SPD_IMAX_RPM"], dt_s),
+                                p["SPD_IMAX_RPM"], dt_s, ff_stern2_per_rad2=p["SPD_FF_STN2"]),
         seq=make_sequencer_params(ar, p["WP_RADIUS_M"], p["WP_CAPTURE"], len(legs), extras.pop("switches")),
         u_cruise_m_s=ar.num(min(p["SPD_CRUISE_M_S"], p["SPD_MAX_M_S"])),
         cur=make_current_observer_params(ar, p["GUID_CUR_TAU_S"], dt_s, p["SPD_CRUISE_M_S"], p["GUID_CUR_FF"],
                                          p["GUID_CUR_TAU0_S"]),
+        smc_sched=make_gain_schedule(ar, p["SMC_SCHED"], gains.meta.u0_m_s, p["SMC_SCH_UMIN"], p["SMC_SCH_UMAX"]),
+        smc_sched_laws=p["SMC_SCH_LAWS"], pitch_cur_ff=bool(p["GUID_V_CUR_FF"]),
+        steep_speeds=make_steep_leg_speeds(
+            ar, points, tuple(min(u, p["SPD_MAX_M_S"]) for u in mission.leg_speeds_m_s(p["SPD_CRUISE_M_S"])),
+            p["SMC_P_AUTH"], p["SPD_PITCH_USE"], p["SPD_MAX_M_S"]),
+        depth_prof=make_depth_profile_params(ar, p["DEP_PRF_T_S"], rad(p["GUID_V_LIM_DEG"]), dt_s),
         **extras,
     )
 
@@ -311,6 +330,7 @@ class GuidanceResult:
     los: LosState | None = None
     u_com: object = None            # the leg's speed command (None: cfg.u_cruise_m_s)
     stop_propeller: bool = False    # end action "surface": propeller stopped, planes set to rise
+    depth_prof: DepthProfileState | None = None
 
 
 def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
@@ -345,8 +365,27 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
 
     cur = current_observer_step(cfg.cur, state.cur, nav.t_us, north, east, *numbers[3:9])
     u_com, inv_u = _leg_speed(cfg, seq)
-    theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, err.d2_m)
-    theta_com = leg.theta0_rad - theta_corr
+    flying_leg = cfg.steep_speeds and not (seq.mission_complete or seq.final_loiter)
+    steep = cfg.steep_speeds[seq.leg_index] if flying_leg else None
+    if steep is not None and seq.loiter_left == 0:
+        c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n if cfg.cur.enabled else ar.zero
+        u_com, inv_u = steep_leg_speed(steep, c_along, u_com, inv_u)
+    d2_guided, theta_ff, prof, moving = err.d2_m, None, state.depth_prof, False
+    if cfg.depth_prof is not None and (prof is not None or not guid_v_state.has_prev):
+        if not guid_v_state.has_prev:     # a leg's first frame (or the mission's)
+            prof = profile_start(cfg.depth_prof, err.d2_m)
+        elif ground_velocity_ned is not None:    # d_prev from the velocity is on d2: move it onto d2 - p
+            guid_v_state = replace(guid_v_state, d_prev_m=guid_v_state.d_prev_m - prof.used_m)
+        offset, theta_ff, moving, prof = profile_step(cfg.depth_prof, prof, err.d2_m, u_com, inv_u)
+        d2_guided = err.d2_m - offset
+        if moving:   # the reference still moves: the guidance integral is held at zero
+            guid_v_state = replace(guid_v_state, integ_m_s=ar.zero)
+    theta_corr, guid_v, gv_info = guidance_step(cfg.guid_v, guid_v_state, d2_guided)
+    if moving:
+        guid_v = replace(guid_v, integ_m_s=ar.zero)
+    if theta_ff is not None:
+        theta_corr = clamp(theta_corr + theta_ff, -cfg.guid_v.limit_rad, cfg.guid_v.limit_rad)
+    theta_com = leg.theta0_rad + _leg_pitch_crab(cfg, cur, leg, inv_u) - theta_corr
     if cfg.los is not None:
         c_along = cur.cn_hat_m_s * leg.right_e - cur.ce_hat_m_s * leg.right_n
         c_right = cur.cn_hat_m_s * leg.right_n + cur.ce_hat_m_s * leg.right_e
@@ -373,7 +412,7 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
     elif cfg.approach is not None and seq.turn_phase == 0 and not seq.mission_complete:
         u_com = approach_speed(cfg.approach, err.d1_m, u_com)
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,
-                          psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab, los_state, u_com, stop)
+                          psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab, los_state, u_com, stop, prof)
 
 
 def _keyhole(cfg: FrameConfig, seq: SequencerState, heading, err, cur, psi_com, guid_h, los_state):
@@ -419,6 +458,15 @@ def _leg_crab(cfg: FrameConfig, cur: CurrentObserverState, leg: LegGeometry, inv
         return crab_angle(cfg.cur, cur, leg.right_n, leg.right_e)[0]
     across = cur.cn_hat_m_s * leg.right_n + cur.ce_hat_m_s * leg.right_e
     return asin_approx(cfg.ar, -across * inv_u)[0]
+
+
+def _leg_pitch_crab(cfg: FrameConfig, cur: CurrentObserverState, leg: LegGeometry, inv_u):
+    """The path angle through the water minus the leg's, for the current along the leg (docs/guidance.md,
+    "Sliding-mode laws"): sin(theta_w - theta0) = sin(theta0) c_along / U, and sin(theta0) c_along =
+    -(c . up); zero on a level leg, with GUID_V_CUR_FF = 0 or without the observer's feedforward."""
+    if not (cfg.cur.enabled and cfg.pitch_cur_ff):
+        return cfg.ar.zero
+    return asin_approx(cfg.ar, -(cur.cn_hat_m_s * leg.up_n + cur.ce_hat_m_s * leg.up_e) * inv_u)[0]
 
 
 @dataclass(frozen=True)
@@ -468,16 +516,21 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
     guid_h, guid_v, gh_info, gv_info = g.guid_h, g.guid_v, g.gh_info, g.gv_info
     psi_corr, theta_corr, psi_com, theta_com = g.psi_corr, g.theta_corr, g.psi_com, g.theta_com
 
-    rudder, smc_h_info = smc_heading_step(cfg.smc_h, wrap_pi(ar, heading), psi_com, v, r)
-    stern, smc_p, smc_p_info = smc_pitch_step(cfg.smc_p, state.smc_p, pitch, theta_com, w, q)
     u_com = cfg.u_cruise_m_s if g.u_com is None else g.u_com
-    rpm, speed, spd_info = speed_step(cfg.speed, state.speed, u_com, u)
+    scale_h = scale_p = None
+    if cfg.smc_sched is not None:
+        scale = gain_scale(cfg.smc_sched, u if cfg.smc_sched.source == SCHED_MEASURED else u_com)
+        scale_h = scale if cfg.smc_sched_laws & 1 else None
+        scale_p = scale if cfg.smc_sched_laws & 2 else None
+    rudder, smc_h_info = smc_heading_step(cfg.smc_h, wrap_pi(ar, heading), psi_com, v, r, scale_h)
+    stern, smc_p, smc_p_info = smc_pitch_step(cfg.smc_p, state.smc_p, pitch, theta_com, w, q, scale_p)
+    rpm, speed, spd_info = speed_step(cfg.speed, state.speed, u_com, u, stern)
     if g.stop_propeller:
         rpm, stern = ar.zero, ar.zero - cfg.smc_p.delta_max_rad
 
     new_state = FrameState(frame_index=state.frame_index + 1, seq=seq, guid_h=guid_h, guid_v=guid_v,
                            smc_p=smc_p, speed=speed, cur=g.cur, sat_events_total=state.sat_events_total,
-                           los=g.los)
+                           los=g.los, depth_prof=g.depth_prof)
     sat_events = 0
     if ar.name == "fixed":
         observed = (north, east, depth, pitch, heading, u, v, w, q, r, err.d1_m, err.d2_m, err.along_m,
@@ -509,6 +562,7 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
 
 def _substates(state: FrameState):
     subs = (state.guid_h, state.guid_v, state.smc_p, state.speed, state.cur)
+    subs = subs if state.depth_prof is None else subs + (state.depth_prof,)
     return subs if state.los is None else subs + (state.los,)
 
 
@@ -533,4 +587,5 @@ def _clear_flags(state: FrameState) -> FrameState:
 
     return replace(state, guid_h=clean(state.guid_h), guid_v=clean(state.guid_v), smc_p=clean(state.smc_p),
                    speed=clean(state.speed), cur=clean(state.cur),
-                   los=clean(state.los) if state.los is not None else None)
+                   los=clean(state.los) if state.los is not None else None,
+                   depth_prof=clean(state.depth_prof) if state.depth_prof is not None else None)

@@ -163,6 +163,19 @@ PARAM_TABLE: tuple = (
     # approach speed with the closing-rate law (docs/guidance.md, "Approach speed")
     ParamDef("GUID_APP_SPD", "m/s", 0.0, 5.0, 1.8, "speed far off the track (<= SPD_MAX_M_S; 0 off)"),
     ParamDef("GUID_APP_D_M", "m", 1.0, 500.0, 10.0, "approach speed from this cross-track error (half: none)"),
+    # speed scheduling of the sliding-mode laws (autopilot/gain_schedule.py, docs/guidance.md "Sliding-mode laws")
+    ParamDef("SMC_SCHED", "enum", 0, 2, 1, "fin commands x (u0/u)^2: 0 off, 1 commanded u, 2 measured u",
+             integer=True),
+    ParamDef("SMC_SCH_UMIN", "m/s", 0.1, 5.0, 0.8, "speed schedule: lowest speed it scales for"),
+    ParamDef("SMC_SCH_UMAX", "m/s", 0.1, 5.0, 2.2, "speed schedule: highest speed it scales for"),
+    ParamDef("SMC_SCH_LAWS", "bits", 1, 3, 2, "laws the speed schedule scales: 1 heading, 2 pitch, 3 both",
+             integer=True),
+    ParamDef("SPD_FF_STN2", "1/rad^2", 0.0, 10.0, 0.0, "propeller feedforward x (1 + this x stern^2): plane drag"),
+    ParamDef("GUID_V_CUR_FF", "bool", 0, 1, 1, "pitch reference: path angle through the water for the current",
+             integer=True),
+    ParamDef("SMC_P_AUTH", "1/(m/s)^2", 0.0, 10.0, 0.0, "stern-plane authority: sin(steady pitch at full plane) / u^2"),
+    ParamDef("SPD_PITCH_USE", "-", 0.0, 1.0, 0.8, "steep legs: share of SMC_P_AUTH a path may need (0 = no floor)"),
+    ParamDef("DEP_PRF_T_S", "s", 0.0, 120.0, 10.0, "depth-change profile: final time constant (0 = off)"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

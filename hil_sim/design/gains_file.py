@@ -3,6 +3,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from hil_sim.design.linear_models import diving_model
+
 
 def _fmt(x: float) -> str:
     if not math.isfinite(x):
@@ -28,12 +32,30 @@ def _section(name: str, state_doc: str, design) -> list[str]:
     ]
 
 
+def stern_drag_feedforward(vehicle) -> float:
+    """SPD_FF_STN2 (1/rad^2): the propeller's relative rpm increase per rad^2 of stern plane that holds the speed
+    against the plane's drag, |Xdsds| / (2 Cd0) (autopilot/speed_control.py); 0 for a model without Xdsds."""
+    return round(abs(vehicle.coeff.get("Xdsds", 0.0)) / (2.0 * vehicle.prop_cd0), 2)
+
+
+def pitch_authority(vehicle) -> float:
+    """SMC_P_AUTH, 1/(m/s)^2: sin of the steady pitch at full stern plane over u^2 (autopilot/pitch_authority.py),
+    from the diving model's steady state (w' = q' = 0, q = 0): theta per rad of plane, times the plane limit,
+    over u0^2. Both the planes' moment and theta's restoring moment are in the model, so u0 drops out."""
+    u0 = 1.0
+    m = diving_model(vehicle, u0)
+    a, b = m.a, m.b
+    theta_w = np.linalg.solve(np.array([[a[2, 1], a[2, 2]], [a[3, 1], a[3, 2]]]), -b[2:])
+    return round(abs(float(theta_w[0])) * vehicle.stern_max_rad / u0 ** 2, 4)
+
+
 def _limits_and_params(vehicle) -> list[str]:
     """[limits]: the actuator full scales the design is for (the vehicle file's), which the firmware refuses to
     exceed and both HIL processes scale the wire by; [params]: the parameter values this vehicle needs."""
     rud = math.degrees(vehicle.rudder_max_rad)
     stn = math.degrees(vehicle.stern_max_rad)
     ff = round(vehicle.rpm_for_speed(1.0), 1)
+    ff_stern = stern_drag_feedforward(vehicle)
     return [
         "[limits]",
         "# the vehicle file's actuator limits = the HIL link's full scales (docs/vehicle-file.md)",
@@ -47,6 +69,8 @@ def _limits_and_params(vehicle) -> list[str]:
         f"SMC_STN_MAX_DEG = {_fmt(round(stn, 9))}",
         f"SPD_RPM_MAX = {_fmt(vehicle.rpm_max)}",
         f"SPD_FF_RPM_MPS = {_fmt(ff)}",
+        f"SPD_FF_STN2 = {_fmt(ff_stern)}",
+        f"SMC_P_AUTH = {_fmt(pitch_authority(vehicle))}",
         "",
     ]
 
