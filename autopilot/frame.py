@@ -331,6 +331,7 @@ class GuidanceResult:
     u_com: object = None            # the leg's speed command (None: cfg.u_cruise_m_s)
     stop_propeller: bool = False    # end action "surface": propeller stopped, planes set to rise
     depth_prof: DepthProfileState | None = None
+    u_sched: object = None          # the speed the fin schedule follows: the leg's, without the approach speed
 
 
 def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
@@ -402,6 +403,7 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
     if seq.turn_phase != 0:
         seq, psi_com, guid_h, los_state = _keyhole(cfg, seq, numbers[5], err, cur, psi_com, guid_h, los_state)
     stop = False
+    u_leg = None          # the leg's speed, when the approach speed replaces it in u_com
     if seq.loiter_left > 0 or (seq.mission_complete and cfg.end_action == MIS_END_LOITER):
         k = len(cfg.loiter_laws) - 1 if seq.mission_complete or seq.final_loiter else seq.leg_index  # circled
         c_n, c_e = (cur.cn_hat_m_s, cur.ce_hat_m_s) if cfg.cur.enabled else (ar.zero, ar.zero)
@@ -410,9 +412,10 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
     elif seq.mission_complete and cfg.end_action == MIS_END_SURFACE:
         theta_com, u_com, stop = cfg.rise_theta_rad, ar.zero, True
     elif cfg.approach is not None and seq.turn_phase == 0 and not seq.mission_complete:
-        u_com = approach_speed(cfg.approach, err.d1_m, u_com)
+        u_leg, u_com = u_com, approach_speed(cfg.approach, err.d1_m, u_com)
     return GuidanceResult(nav, numbers, leg, err, seq, seq_info, guid_h, guid_v, gh_info, gv_info,
-                          psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab, los_state, u_com, stop, prof)
+                          psi_corr, theta_corr, psi_com, theta_com, cur, psi_crab, los_state, u_com, stop, prof,
+                          u_sched=u_leg)
 
 
 def _keyhole(cfg: FrameConfig, seq: SequencerState, heading, err, cur, psi_com, guid_h, los_state):
@@ -519,7 +522,9 @@ def frame_control(cfg: FrameConfig, state: FrameState, g: GuidanceResult):
     u_com = cfg.u_cruise_m_s if g.u_com is None else g.u_com
     scale_h = scale_p = None
     if cfg.smc_sched is not None:
-        scale = gain_scale(cfg.smc_sched, u if cfg.smc_sched.source == SCHED_MEASURED else u_com)
+        # on the command: the leg's speed, not the approach speed, whose transient the vehicle lags by tens of s
+        u_sched = u_com if g.u_sched is None else g.u_sched
+        scale = gain_scale(cfg.smc_sched, u if cfg.smc_sched.source == SCHED_MEASURED else u_sched)
         scale_h = scale if cfg.smc_sched_laws & 1 else None
         scale_p = scale if cfg.smc_sched_laws & 2 else None
     rudder, smc_h_info = smc_heading_step(cfg.smc_h, wrap_pi(ar, heading), psi_com, v, r, scale_h)

@@ -31,3 +31,21 @@ def test_off_or_with_another_heading_law_the_leg_speed_is_kept(changes):
 def test_the_approach_speed_is_bounded_by_the_speed_limit():
     assert first_frame(GUID_APP_SPD=2.5).u_com_m_s == pytest.approx(1.8, abs=1e-9)       # SPD_MAX_M_S
     assert first_frame(GUID_APP_SPD=1.2).u_com_m_s == pytest.approx(1.5, abs=1e-9)       # never below the leg's
+
+
+def first_command(arith, east_m, **changes):
+    cfg = build_frame_config(reference_mission(), ParamSet.default().with_values(changes), "paper_bian_wang",
+                             arith=arith)
+    nav = dataclasses.replace(reference_nav(), east_m=east_m)
+    command, _, info = frame_step(cfg, initial_frame_state(cfg), nav)
+    return command, info
+
+
+@pytest.mark.parametrize("arith", ["float", "fixed"])
+def test_the_fin_schedule_follows_the_legs_speed_not_the_approach_speed(arith):
+    """The vehicle takes tens of seconds to reach the approach speed: scheduling the planes on that command
+    weakened them by (1.5/1.8)^2 while it still flew at 1.5 m/s (REMUS 100 chattered its planes)."""
+    boosted, boosted_info = first_command(arith, 30.0)
+    plain, plain_info = first_command(arith, 30.0, GUID_APP_SPD=0.0)
+    assert boosted_info.u_com_m_s > plain_info.u_com_m_s
+    assert boosted.stern_plane_rad == plain.stern_plane_rad and boosted.rudder_rad == plain.rudder_rad
