@@ -33,10 +33,12 @@ def test_the_approach_speed_is_bounded_by_the_speed_limit():
     assert first_frame(GUID_APP_SPD=1.2).u_com_m_s == pytest.approx(1.5, abs=1e-9)       # never below the leg's
 
 
-def first_command(arith, east_m, **changes):
-    cfg = build_frame_config(reference_mission(), ParamSet.default().with_values(changes), "paper_bian_wang",
+def first_command(arith, **changes):
+    """The first frame's command with the run's gains (designed at 1.5 m/s, speed-scheduled), 30 m right of AB
+    and 1 m below its start: rudder at its limit, the planes not."""
+    cfg = build_frame_config(reference_mission(), ParamSet.default().with_values(changes), "nps_auv_u1p5",
                              arith=arith)
-    nav = dataclasses.replace(reference_nav(), east_m=east_m)
+    nav = dataclasses.replace(reference_nav(), east_m=30.0, depth_m=6.0)
     command, _, info = frame_step(cfg, initial_frame_state(cfg), nav)
     return command, info
 
@@ -45,7 +47,8 @@ def first_command(arith, east_m, **changes):
 def test_the_fin_schedule_follows_the_legs_speed_not_the_approach_speed(arith):
     """The vehicle takes tens of seconds to reach the approach speed: scheduling the planes on that command
     weakened them by (1.5/1.8)^2 while it still flew at 1.5 m/s (REMUS 100 chattered its planes)."""
-    boosted, boosted_info = first_command(arith, 30.0)
-    plain, plain_info = first_command(arith, 30.0, GUID_APP_SPD=0.0)
+    boosted, boosted_info = first_command(arith)
+    plain, plain_info = first_command(arith, GUID_APP_SPD=0.0)
     assert boosted_info.u_com_m_s > plain_info.u_com_m_s
-    assert boosted.stern_plane_rad == plain.stern_plane_rad and boosted.rudder_rad == plain.rudder_rad
+    assert abs(plain.stern_plane_rad) < 0.3                    # inside its 20 deg limit: the schedule shows
+    assert boosted.stern_plane_rad == plain.stern_plane_rad
