@@ -48,6 +48,8 @@ from autopilot.track_geometry import LegGeometry, hold_leg_geometry, leg_geometr
 from autopilot.arith import asin_approx
 from autopilot.waypoints import SequencerParams, SequencerState, initial_sequencer_state, make_leg_switches, \
     make_sequencer_params, plan_turns, sequencer_step
+from autopilot.turn_pass_by import pass_by_turn_step
+from autopilot.waypoints import PHASE_PASS_BY
 
 _NAV_FIELDS = ("north_m", "east_m", "depth_m", "roll_rad", "pitch_rad", "heading_rad",
                "u_m_s", "v_m_s", "w_m_s", "p_rad_s", "q_rad_s", "r_rad_s")
@@ -222,7 +224,8 @@ def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float,
     loiter = tuple(wp.loiter_s for wp in mission.waypoints)
     plans = plan_turns(points, speeds, radii, p, loiter)
     pass_by = p["WP_TURN_MODE"] == WP_TURN_PASS_BY
-    switches = (make_leg_switches(ar, plans, p["WP_KH_OUT_DEG"], math.radians(p["GUID_H_LIM_DEG"]))
+    switches = (make_leg_switches(ar, plans, p["WP_KH_OUT_DEG"], math.radians(p["GUID_H_LIM_DEG"]),
+                                  p["WP_PB_OUT_DEG"], bool(p["WP_PB_PREDICT"]), bool(p["WP_PB_HOLD"]))
                 if pass_by or any(r > 0.0 for r in radii) else None)
     inv = tuple(1.0 / u if u >= 0.2 else 0.0 for u in speeds)
     loiter_laws, loiter_centres = make_mission_loiters(ar, mission, p, loiter_lead_s)
@@ -323,8 +326,9 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
 
     leg = _active_leg(cfg, state.seq)
     err = track_errors(leg, north, east, depth)
+    crab_change, crab_out = _next_crabs(cfg, state, leg)
     seq, seq_info = sequencer_step(cfg.seq, state.seq, leg, err, north, east, depth, state.cur.cn_hat_m_s,
-                                   state.cur.ce_hat_m_s, _crab_change(cfg, state, leg))
+                                   state.cur.ce_hat_m_s, crab_change, wrap_pi(ar, numbers[5]), crab_out)
     guid_h_state, guid_v_state, los_state = state.guid_h, state.guid_v, state.los
     if seq_info.reached_index >= 0:
         leg = _active_leg(cfg, seq)
@@ -357,7 +361,10 @@ def frame_guidance(cfg: FrameConfig, state: FrameState, nav: NavInput,
         psi_crab = _leg_crab(cfg, cur, leg, inv_u)
         psi_corr, guid_h, gh_info = guidance_step(cfg.guid_h, guid_h_state, err.d1_m)
         psi_com = wrap_pi(ar, leg.psi0_rad + psi_crab - psi_corr)
-    if seq.turn_phase != 0:
+    if seq.turn_phase == PHASE_PASS_BY:
+        seq, psi_com, guid_h, los_state = _pass_by_turn(cfg, seq, numbers[5], leg, cur, inv_u, psi_com, guid_h,
+                                                        los_state)
+    elif seq.turn_phase != 0:
         seq, psi_com, guid_h, los_state = _keyhole(cfg, seq, numbers[5], err, cur, psi_com, guid_h, los_state)
     stop = False
     if seq.loiter_left > 0 or (seq.mission_complete and cfg.end_action == MIS_END_LOITER):
@@ -383,20 +390,35 @@ def _keyhole(cfg: FrameConfig, seq: SequencerState, heading, err, cur, psi_com, 
     return replace(seq, turn_phase=phase), psi_com if command is None else command, guid_h, los_state
 
 
-def _crab_change(cfg: FrameConfig, state: FrameState, leg: LegGeometry):
-    """The next leg's crab minus the active leg's, from the observer's estimate (for the wheel-over point);
-    None when there is no pass-by turn ahead."""
+def _pass_by_turn(cfg: FrameConfig, seq: SequencerState, heading, leg: LegGeometry, cur, inv_u, psi_com, guid_h,
+                  los_state):
+    """A pass-by turn onto the active leg in progress: full rudder onto its crab heading (autopilot/turn_pass_by.py);
+    the leg's guidance starts from a fresh state when the phase ends."""
+    ar = cfg.ar
+    pt = cfg.seq.switches[seq.leg_index - 1].pass_by
+    crab = _leg_crab(cfg, cur, leg, inv_u)
+    turning, command = pass_by_turn_step(ar, pt, wrap_pi(ar, heading), leg.psi0_rad, crab, psi_com)
+    if not turning:
+        return replace(seq, turn_phase=0), command, guid_h, los_state
+    guid_h = initial_guidance_state(cfg.guid_h)
+    los_state = initial_los_state(cfg.los) if cfg.los is not None else None
+    return seq, command, guid_h, los_state
+
+
+def _next_crabs(cfg: FrameConfig, state: FrameState, leg: LegGeometry):
+    """(the next leg's crab minus the active leg's, the next leg's crab) from the observer's estimate, for the
+    wheel-over point; (None, None) when there is no pass-by turn ahead."""
     sw = cfg.seq.switches
     if sw is None or state.seq.mission_complete or state.seq.loiter_left > 0:
-        return None
+        return None, None
     s = sw[state.seq.leg_index]
     if s.next_right_n is None:
-        return None
+        return None, None
     _, inv_u = _leg_speed(cfg, state.seq)
     c = state.cur
     crab_in = asin_approx(cfg.ar, -(c.cn_hat_m_s * leg.right_n + c.ce_hat_m_s * leg.right_e) * inv_u)[0]
     crab_out = asin_approx(cfg.ar, -(c.cn_hat_m_s * s.next_right_n + c.ce_hat_m_s * s.next_right_e) * inv_u)[0]
-    return crab_out - crab_in
+    return crab_out - crab_in, crab_out
 
 
 def _leg_speed(cfg: FrameConfig, seq: SequencerState):

@@ -31,6 +31,9 @@ from autopilot.arith import Arith, clamp
 from autopilot.keyhole import PHASE_AWAY, KeyholePlan, KeyholeTurn, make_keyhole_turn, plan_keyhole
 from autopilot.params import WP_CAPTURE_EITHER, WP_CAPTURE_PLANE, WP_CAPTURE_SPHERE, WP_TURN_PASS_BY
 from autopilot.track_geometry import LegGeometry, TrackErrors
+from autopilot.turn_pass_by import PassByTurn, make_pass_by_turn, turn_end_offset_m
+
+PHASE_PASS_BY = 3   # SequencerState.turn_phase: a pass-by turn in progress (autopilot/turn_pass_by.py)
 
 TURN_HALF_ANGLE_MAX_RAD = math.radians(80.0)   # tan(delta/2) capped: a 160+ deg turn uses the 160 deg figure
 DRIFT_SIN_MIN = 0.5                            # |sin(delta)| floor of the drift term (turns near 0 or 180 deg)
@@ -55,6 +58,12 @@ class TurnPlan:
     next_right_e: float = 0.0
     keyhole: KeyholePlan | None = None   # a turn too sharp for the pass-by arc (autopilot/keyhole.py)
     flown_to: bool = False        # captured where it is passed closest: the plane (less the lag), inside the radius
+    wp_n_m: float = 0.0           # the waypoint at the leg's end, and the turn model (autopilot/turn_pass_by.py)
+    wp_e_m: float = 0.0
+    r_turn_m: float = 0.0
+    lag_m: float = 0.0
+    speed_m_s: float = 0.0
+    spd_rat: float = 1.0          # WP_PB_SPD_RAT: the mean speed over the turn (its drift time)
 
 
 @dataclass(frozen=True)
@@ -74,6 +83,7 @@ class LegSwitch:
     flown_to: bool = False
     gate_m: Any = None        # flown-to and keyhole capture: inside this sphere at the plane
     gate_sq_m2: Any = None
+    pass_by: PassByTurn | None = None   # the full-rudder turn phase after a pass-by switch (WP_PB_HOLD)
 
 
 @dataclass(frozen=True)
@@ -91,7 +101,8 @@ class SequencerState:
     leg_index: int
     mission_complete: bool
     loiter_left: int = 0   # frames still to circle at the waypoint just captured (NAV_LOITER_TIME)
-    turn_phase: int = 0    # keyhole turn in progress at the waypoint just captured (autopilot/keyhole.py)
+    turn_phase: int = 0    # keyhole (autopilot/keyhole.py) or pass-by turn (PHASE_PASS_BY) at the waypoint just
+    #                        captured
     final_loiter: bool = False   # the loiter is at the last waypoint: the mission completes when it ends
 
 
@@ -193,7 +204,8 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
             continue
         # a keyhole, when there is one, is flown instead once the current would move the point beyond wo_max
         plans.append(TurnPlan(math.degrees(turn), wo_used, k_n, k_e, wo_max, radius, closest, overshoot,
-                              k_dpsi, rn, re, keyhole=keyhole))
+                              k_dpsi, rn, re, keyhole=keyhole, wp_n_m=points[i + 1][0], wp_e_m=points[i + 1][1],
+                              r_turn_m=r_turn, lag_m=lag, speed_m_s=u, spd_rat=params["WP_PB_SPD_RAT"]))
         prev_rollout_m = r_turn * math.tan(half)
     return tuple(plans)
 
@@ -216,10 +228,13 @@ def _arc_overshoot_m(r_turn: float, start_m: float, turn_rad: float) -> float:
 
 
 def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0,
-                      psi_lim_rad: float = math.radians(45.0)) -> tuple:
+                      psi_lim_rad: float = math.radians(45.0), pass_by_out_deg: float = 5.0,
+                      predict: bool = False, hold: bool = False) -> tuple:
     """The sequencer's per-leg constants from plan_turns (config time); out_deg (WP_KH_OUT_DEG) and psi_lim_rad
-    (the heading-command offset of the forced turn) for the keyhole turns."""
-    return tuple(LegSwitch(wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
+    (the heading-command offset of the forced turn) for the keyhole turns; pass_by_out_deg (WP_PB_OUT_DEG) for
+    the pass-by turn phase; predict (WP_PB_PREDICT): the wheel-over point from the predicted end of the turn; hold
+    (WP_PB_HOLD): the full-rudder turn phase after the switch."""
+    return tuple(LegSwitch(pass_by=_pass_by_turn(ar, p, pass_by_out_deg, psi_lim_rad, predict, hold), wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
                            wo_max_m=ar.num(p.wheel_over_max_m), radius_m=ar.num(p.accept_radius_m),
                            radius_sq_m2=ar.num(p.accept_radius_m * p.accept_radius_m),
                            k_dpsi_m_rad=ar.num(p.k_dpsi_m_rad), next_right_n=ar.unit(p.next_right_n),
@@ -228,6 +243,16 @@ def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0,
                                     else make_keyhole_turn(ar, p.keyhole, out_deg, psi_lim_rad)),
                            flown_to=p.flown_to, gate_m=ar.num(_gate_m(p)), gate_sq_m2=ar.num(_gate_m(p) ** 2))
                  for p in plans)
+
+
+def _pass_by_turn(ar: Arith, p: TurnPlan, out_deg: float, psi_lim_rad: float, predict: bool,
+                  hold: bool) -> PassByTurn | None:
+    """The turn model of a pass-by end (none for a flown-to end, a last waypoint, or neither predict nor hold)."""
+    if not (predict or hold) or p.flown_to or not p.turn_deg:
+        return None
+    course_out = math.atan2(-p.next_right_n, p.next_right_e)   # the right normal is the course turned +90 deg
+    return make_pass_by_turn(ar, math.radians(p.turn_deg), course_out, out_deg, psi_lim_rad, (p.wp_n_m, p.wp_e_m),
+                             p.r_turn_m, p.lag_m, p.speed_m_s, p.spd_rat, predict and p.r_turn_m > 0.0, hold)
 
 
 def _gate_m(p: TurnPlan) -> float:
@@ -277,9 +302,11 @@ def wheel_over_m(ar: Arith, sw: LegSwitch, current_n_m_s, current_e_m_s, crab_ch
 
 
 def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, errors: TrackErrors,
-                   north_m, east_m, depth_m, current_n_m_s=None, current_e_m_s=None, crab_change_rad=None):
-    """Test the active leg's end for capture (the current estimate moves a pass-by wheel-over point).
-    Returns (new_state, info)."""
+                   north_m, east_m, depth_m, current_n_m_s=None, current_e_m_s=None, crab_change_rad=None,
+                   heading_rad=None, crab_out_rad=None):
+    """Test the active leg's end for capture (the current estimate moves a pass-by wheel-over point; with the
+    heading (wrapped) and the next leg's crab, a predicting pass-by turn switches where its turn ends on the next
+    line). Returns (new_state, info)."""
     if s.mission_complete:
         return s, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
     if s.loiter_left > 0:
@@ -287,7 +314,7 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
         done = left == 0 and s.final_loiter
         state = SequencerState(s.leg_index, done, left, final_loiter=s.final_loiter and not done)
         return state, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
-    if s.turn_phase != 0:   # the frame steps the keyhole turn; nothing is captured during it
+    if s.turn_phase != 0 and s.turn_phase != PHASE_PASS_BY:   # the frame steps the keyhole; no capture in it
         return s, SequencerInfo(reached_index=-1, by_sphere=False, by_plane=False)
     sw = p.switches[s.leg_index] if p.switches is not None else None
     keyhole = sw is not None and sw.keyhole is not None and sw.flown_to
@@ -304,6 +331,13 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
         crossed = errors.along_m >= leg.length_m - sw.keyhole.lead_m - sw.keyhole.lag_m
         by_sphere = crossed and _inside(sw.gate_m, sw.gate_sq_m2, leg, north_m, east_m, depth_m)
         by_plane = errors.along_m >= leg.length_m
+    elif sw is not None and sw.pass_by is not None and sw.pass_by.predict and heading_rad is not None:
+        # the turn begun now would end on (or beyond) the next line, and the previous turn's roll-out is behind
+        off = turn_end_offset_m(p.ar, sw.pass_by, north_m, east_m, heading_rad, current_n_m_s, current_e_m_s,
+                                crab_out_rad)
+        due = off <= p.ar.zero if sw.pass_by.sign > 0 else off >= p.ar.zero
+        by_sphere = False
+        by_plane = (due and errors.along_m >= leg.length_m - sw.wo_max_m) or errors.along_m >= leg.length_m
     elif sw is not None:
         if current_n_m_s is None:
             wo, radius = sw.wo_m, sw.radius_m
@@ -323,6 +357,7 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
     if reached >= p.leg_count:
         state = SequencerState(leg_index=s.leg_index, mission_complete=True)
     else:
-        phase = PHASE_AWAY if keyhole else 0
+        phase = PHASE_AWAY if keyhole else (PHASE_PASS_BY if sw is not None and sw.pass_by is not None
+                                            and sw.pass_by.hold else 0)
         state = SequencerState(leg_index=reached, mission_complete=False, turn_phase=phase)
     return state, SequencerInfo(reached_index=reached, by_sphere=by_sphere, by_plane=by_plane)
