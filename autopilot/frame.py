@@ -225,7 +225,8 @@ def build_guidance_extras(ar: Arith, mission: Mission, p: ParamSet, dt_s: float,
     plans = plan_turns(points, speeds, radii, p, loiter)
     pass_by = p["WP_TURN_MODE"] == WP_TURN_PASS_BY
     switches = (make_leg_switches(ar, plans, p["WP_KH_OUT_DEG"], math.radians(p["GUID_H_LIM_DEG"]),
-                                  p["WP_PB_OUT_DEG"], bool(p["WP_PB_PREDICT"]), bool(p["WP_PB_HOLD"]))
+                                  p["WP_PB_OUT_DEG"], bool(p["WP_PB_PREDICT"]), bool(p["WP_PB_HOLD"]),
+                                  p["WP_PB_HOLD_M"])
                 if pass_by or any(r > 0.0 for r in radii) else None)
     inv = tuple(1.0 / u if u >= 0.2 else 0.0 for u in speeds)
     loiter_laws, loiter_centres = make_mission_loiters(ar, mission, p, loiter_lead_s)
