@@ -160,7 +160,7 @@ PARAM_TABLE: tuple = (
     ParamDef("WP_PB_PREDICT", "enum", 0, 1, 1, "pass-by turn: 1 switch where the predicted turn ends on the line",
              integer=True),
     ParamDef("WP_PB_SPD_RAT", "-", 0.1, 1.0, 0.8, "pass-by predictor: mean speed in a turn / approach speed"),
-    ParamDef("WP_PB_HOLD_M", "m", 0.0, 10000.0, 100.0, "pass-by turn: predicted and held onto legs this long"),
+    ParamDef("WP_PB_HOLD_M", "m", 0.0, 10000.0, 100.0, "pass-by turn: predicted, held from or onto legs this long"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs

@@ -65,6 +65,7 @@ class TurnPlan:
     speed_m_s: float = 0.0
     spd_rat: float = 1.0          # WP_PB_SPD_RAT: the mean speed over the turn (its drift time)
     next_len_m: float = 0.0       # the next leg's horizontal length (WP_PB_HOLD_M)
+    this_len_m: float = 0.0       # this leg's
 
 
 @dataclass(frozen=True)
@@ -207,7 +208,7 @@ def plan_turns(points: list, speeds_m_s: tuple, radii_m: tuple, params, loiter_s
         plans.append(TurnPlan(math.degrees(turn), wo_used, k_n, k_e, wo_max, radius, closest, overshoot,
                               k_dpsi, rn, re, keyhole=keyhole, wp_n_m=points[i + 1][0], wp_e_m=points[i + 1][1],
                               r_turn_m=r_turn, lag_m=lag, speed_m_s=u, spd_rat=params["WP_PB_SPD_RAT"],
-                              next_len_m=h_out))
+                              next_len_m=h_out, this_len_m=h_in))
         prev_rollout_m = r_turn * math.tan(half)
     return tuple(plans)
 
@@ -235,10 +236,10 @@ def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0,
     """The sequencer's per-leg constants from plan_turns (config time); out_deg (WP_KH_OUT_DEG) and psi_lim_rad
     (the heading-command offset of the forced turn) for the keyhole turns; pass_by_out_deg (WP_PB_OUT_DEG) for
     the pass-by turn phase; predict (WP_PB_PREDICT): the wheel-over point from the predicted end of the turn; hold
-    (WP_PB_HOLD): the full-rudder turn phase after the switch; both only for a turn onto a leg of hold_min_m
-    (WP_PB_HOLD_M) or more (onto a shorter leg, the linear wheel-over and the heading law)."""
+    (WP_PB_HOLD): the full-rudder turn phase after the switch; both only for a turn from or onto a leg of
+    hold_min_m (WP_PB_HOLD_M) or more (between two shorter legs, the linear wheel-over and the heading law)."""
     return tuple(LegSwitch(pass_by=(_pass_by_turn(ar, p, pass_by_out_deg, psi_lim_rad, predict, hold)
-                                    if p.next_len_m >= hold_min_m else None), wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
+                                    if max(p.next_len_m, p.this_len_m) >= hold_min_m else None), wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
                            wo_max_m=ar.num(p.wheel_over_max_m), radius_m=ar.num(p.accept_radius_m),
                            radius_sq_m2=ar.num(p.accept_radius_m * p.accept_radius_m),
                            k_dpsi_m_rad=ar.num(p.k_dpsi_m_rad), next_right_n=ar.unit(p.next_right_n),

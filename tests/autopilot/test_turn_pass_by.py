@@ -182,9 +182,9 @@ def test_after_the_switch_the_frame_holds_the_turn_instead_of_the_laws_intercept
     assert fi.leg_index == 1
 
 
-def test_the_turn_is_predicted_and_held_only_onto_a_leg_at_least_wp_pb_hold_m_long():
-    # the same 90 deg turn onto a 70 m leg: the linear wheel-over, and the heading law flies the turn
-    pts = ((0.0, 0.0, 10.0), (300.0, 0.0, 10.0), (300.0, 70.0, 10.0), (0.0, 70.0, 10.0))
+def test_the_turn_is_predicted_and_held_only_from_or_onto_a_leg_at_least_wp_pb_hold_m_long():
+    # the same 90 deg turn between two 70 m legs: the linear wheel-over, and the heading law flies the turn
+    pts = ((230.0, 0.0, 10.0), (300.0, 0.0, 10.0), (300.0, 70.0, 10.0), (230.0, 70.0, 10.0))
     ar = get_arith("float")
     plans = plan_turns(list(pts), (U, U, U), (0.0,) * 4, DEFAULT)
     for hold_min_m, phase, wo in ((100.0, 0, plans[0].wheel_over_m), (70.0, PHASE_PASS_BY, R + LAG)):
