@@ -15,8 +15,10 @@ dL/d(delta) times (crab out - crab in), the heading change the crabs add to the 
 inside the waypoint's acceptance sphere: NAV_WAYPOINT param2, or automatic = the closest approach of the turn
 arc, R (1 / cos(delta / 2) - 1) (sqrt(L^2 + R^2) - R when L_wo is clamped), plus WP_ACC_MARGIN_M, at most
 L_wo; the sphere grows by the current's forward shift of the wheel-over point, never beyond it. L_max keeps the
-wheel-over point after the roll-out of the previous turn onto the leg. Pass-through (0): the sphere WP_RADIUS_M
-(or param2) and the plane through B, by WP_CAPTURE, as the paper's bench flew it.
+wheel-over point after the roll-out of the previous turn onto the leg. A turn from or onto a leg of WP_PB_HOLD_M
+or more switches instead where a full-rudder turn begun now would end on the next line, and is then held at full
+rudder onto the next leg's crab heading (autopilot/turn_pass_by.py; WP_PB_PREDICT, WP_PB_HOLD). Pass-through (0):
+the sphere WP_RADIUS_M (or param2) and the plane through B, by WP_CAPTURE, as the paper's bench flew it.
 Waypoint 0 is the start of the first leg and is never "reached"; leg i ends at waypoint i + 1. At most one
 waypoint is captured per frame. Capturing the last waypoint sets `mission_complete`: the frame then holds
 the extension of the final leg at the final depth, at the cruise speed, and captures nothing more.
