@@ -154,10 +154,10 @@ PARAM_TABLE: tuple = (
     ParamDef("WP_KH_LEAD_M", "m", 0.0, 100.0, 15.0, "keyhole: turn-away begins this far before the waypoint"),
     ParamDef("WP_WO_SHIFT_R", "-", 0.0, 100.0, 1.0, "largest current shift of a wheel-over point, in WP_TURN_R_M"),
     # pass-by turn phase (autopilot/turn_pass_by.py, docs/guidance.md "Survey lanes")
-    ParamDef("WP_PB_HOLD", "enum", 0, 1, 1, "pass-by turn: 1 full rudder onto the next crab heading, 0 the law",
+    ParamDef("WP_PB_HOLD", "enum", 0, 1, 0, "pass-by turn: 1 full rudder onto the next crab heading, 0 the law",
              integer=True),
     ParamDef("WP_PB_OUT_DEG", "deg", 0.0, 45.0, 5.0, "pass-by turn: heading short of the crab heading at hand-over"),
-    ParamDef("WP_PB_PREDICT", "enum", 0, 1, 1, "pass-by turn: 1 switch where the predicted turn ends on the line",
+    ParamDef("WP_PB_PREDICT", "enum", 0, 1, 0, "pass-by turn: 1 switch where the predicted turn ends on the line",
              integer=True),
     ParamDef("WP_PB_SPD_RAT", "-", 0.1, 1.0, 0.8, "pass-by predictor: mean speed in a turn / approach speed"),
     ParamDef("WP_PB_HOLD_M", "m", 0.0, 10000.0, 100.0, "pass-by turn: predicted, held from or onto legs this long"),

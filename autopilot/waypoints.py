@@ -343,7 +343,7 @@ def sequencer_step(p: SequencerParams, s: SequencerState, leg: LegGeometry, erro
         off = turn_end_offset_m(p.ar, sw.pass_by, north_m, east_m, heading_rad, current_n_m_s, current_e_m_s,
                                 crab_out_rad)
         due = off <= p.ar.zero if sw.pass_by.sign > 0 else off >= p.ar.zero
-        by_sphere = False
+        by_sphere = _inside(p.ar.one, p.ar.one, leg, north_m, east_m, depth_m)   # at the waypoint (within 1 m)
         by_plane = (due and errors.along_m >= leg.length_m - sw.wo_max_m) or errors.along_m >= leg.length_m
     elif sw is not None:
         if current_n_m_s is None:

@@ -166,7 +166,7 @@ def nav(n, e, heading, t_us):
 @pytest.mark.parametrize("law", [0, 3])
 def test_after_the_switch_the_frame_holds_the_turn_instead_of_the_laws_intercept_in_float_and_fixed(law):
     mission = Mission.from_points([(0.0, 0.0, 10.0), (300.0, 0.0, 10.0), (300.0, 300.0, 10.0)])
-    params = DEFAULT.with_value("GUID_LAW", law)
+    params = DEFAULT.with_values({"GUID_LAW": law, "WP_PB_PREDICT": 1, "WP_PB_HOLD": 1})
     cf = build_frame_config(mission, params, "nps_auv_u1p5", "float")
     cq = build_frame_config(mission, params, "nps_auv_u1p5", "fixed")
     sf, sq = initial_frame_state(cf), initial_frame_state(cq)
