@@ -176,6 +176,14 @@ PARAM_TABLE: tuple = (
     ParamDef("SMC_P_AUTH", "1/(m/s)^2", 0.0, 10.0, 0.0, "stern-plane authority: sin(steady pitch at full plane) / u^2"),
     ParamDef("SPD_PITCH_USE", "-", 0.0, 1.0, 0.8, "steep legs: share of SMC_P_AUTH a path may need (0 = no floor)"),
     ParamDef("DEP_PRF_T_S", "s", 0.0, 120.0, 10.0, "depth-change profile: final time constant (0 = off)"),
+    # pass-by turn phase (autopilot/turn_pass_by.py, docs/guidance.md "Survey lanes")
+    ParamDef("WP_PB_HOLD", "enum", 0, 1, 0, "pass-by turn: 1 full rudder onto the next crab heading, 0 the law",
+             integer=True),
+    ParamDef("WP_PB_OUT_DEG", "deg", 0.0, 45.0, 5.0, "pass-by turn: heading short of the crab heading at hand-over"),
+    ParamDef("WP_PB_PREDICT", "enum", 0, 1, 0, "pass-by turn: 1 switch where the predicted turn ends on the line",
+             integer=True),
+    ParamDef("WP_PB_SPD_RAT", "-", 0.1, 1.0, 0.8, "pass-by predictor: mean speed in a turn / approach speed"),
+    ParamDef("WP_PB_HOLD_M", "m", 0.0, 10000.0, 100.0, "pass-by turn: predicted, held from or onto legs this long"),
 )
 
 # The paper's law without the current observer: the PID integral must hold the whole crab angle, so it needs
