@@ -241,7 +241,8 @@ def make_leg_switches(ar: Arith, plans: tuple, out_deg: float = 20.0,
     (WP_PB_HOLD): the full-rudder turn phase after the switch; both only for a turn from or onto a leg of
     hold_min_m (WP_PB_HOLD_M) or more (between two shorter legs, the linear wheel-over and the heading law)."""
     return tuple(LegSwitch(pass_by=(_pass_by_turn(ar, p, pass_by_out_deg, psi_lim_rad, predict, hold)
-                                    if max(p.next_len_m, p.this_len_m) >= hold_min_m else None), wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
+                                    if max(p.next_len_m, p.this_len_m) >= hold_min_m else None),
+                           wo_m=ar.num(p.wheel_over_m), k_n_s=ar.num(p.k_n_s), k_e_s=ar.num(p.k_e_s),
                            wo_max_m=ar.num(p.wheel_over_max_m), radius_m=ar.num(p.accept_radius_m),
                            radius_sq_m2=ar.num(p.accept_radius_m * p.accept_radius_m),
                            k_dpsi_m_rad=ar.num(p.k_dpsi_m_rad), next_right_n=ar.unit(p.next_right_n),

@@ -11,8 +11,8 @@ from autopilot.params import ParamSet
 from autopilot.records import NavInput
 from autopilot.track_geometry import leg_geometry, track_errors
 from autopilot.turn_pass_by import make_pass_by_turn, pass_by_turn_step, turn_end_offset_m
-from autopilot.waypoints import (PHASE_PASS_BY, SequencerState, initial_sequencer_state, make_leg_switches, make_sequencer_params,
-                                 plan_turns, sequencer_step)
+from autopilot.waypoints import (PHASE_PASS_BY, SequencerState, initial_sequencer_state, make_leg_switches,
+                                 make_sequencer_params, plan_turns, sequencer_step)
 
 R, LAG, U, K = 16.8, 6.5, 1.5, 0.8
 DEFAULT = ParamSet.default()
