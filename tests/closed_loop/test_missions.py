@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from hil_sim.mission_scores import score_mission
+from hil_sim.run_folder import mission_scores
 from hil_sim.run_inproc import AutopilotSetup, load_mission, run_inproc
 from hil_sim.scenario import KNOT_M_S, load_scenario
 
@@ -31,11 +31,7 @@ def scenario(mission: str, current_kn: float, toward_deg: float):
 def flown(mission: str, current_kn: float, toward_deg: float):
     sc = scenario(mission, current_kn, toward_deg)
     rec = run_inproc(sc, AutopilotSetup())
-    speeds = load_mission(sc).mission.leg_speeds_m_s(rec.params["SPD_CRUISE_M_S"])
-    cn = sc.current_speed_m_s * math.cos(sc.current_toward_rad)
-    ce = sc.current_speed_m_s * math.sin(sc.current_toward_rad)
-    return score_mission(rec.truth.as_dict(), rec.frames.as_dict(), rec.waypoints_ned, rec.turn_plans, speeds,
-                         cn, ce, rec.mission_complete)
+    return mission_scores(rec, rec.frames.as_dict(), rec.mission_complete)
 
 
 CASES = [("lawnmower", 0.0, 0.0), ("lawnmower", 1.0, 200.0)]

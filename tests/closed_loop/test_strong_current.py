@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from hil_sim.mission_scores import score_mission
-from hil_sim.run_inproc import AutopilotSetup, load_mission, run_inproc
+from hil_sim.run_folder import mission_scores
+from hil_sim.run_inproc import AutopilotSetup, run_inproc
 from hil_sim.scenario import KNOT_M_S, load_scenario
 
 pytestmark = pytest.mark.slow
@@ -18,11 +18,7 @@ def flown(toward_deg: float):
     sc = dataclasses.replace(load_scenario("paper"), current_speed_m_s=2.0 * KNOT_M_S,
                              current_toward_rad=math.radians(toward_deg), time_limit_s=2500.0)
     rec = run_inproc(sc, AutopilotSetup())
-    speeds = load_mission(sc).mission.leg_speeds_m_s(rec.params["SPD_CRUISE_M_S"])
-    cn = sc.current_speed_m_s * math.cos(sc.current_toward_rad)
-    ce = sc.current_speed_m_s * math.sin(sc.current_toward_rad)
-    return score_mission(rec.truth.as_dict(), rec.frames.as_dict(), rec.waypoints_ned, rec.turn_plans, speeds,
-                         cn, ce, rec.mission_complete)
+    return mission_scores(rec, rec.frames.as_dict(), rec.mission_complete)
 
 
 def test_a_2_kn_current_setting_toward_the_first_leg_is_held_within_1_m_on_every_leg():
